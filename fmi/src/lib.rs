@@ -1,1 +1,18 @@
-pub fn placeholder() {}
+//! The FMI 2.0 Co-Simulation export layer shared by every component of the project.
+//!
+//! A component implements [`Model`] (a thin adapter over a physics type that knows nothing of
+//! FMI) and calls [`export_fmu!`] once; this crate provides every exported function, the
+//! state machine, argument checks, panic containment, logging, FMU states and serialization.
+
+pub mod describe;
+pub mod entry;
+mod export;
+pub mod ffi;
+mod instance;
+pub mod model;
+pub mod state;
+pub mod uri;
+
+pub use instance::Instance;
+pub use model::{Context, Io, Model, ModelError, Step};
+pub use model_description;

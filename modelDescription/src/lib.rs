@@ -12,6 +12,6 @@ pub mod schema;
 pub mod table;
 pub mod units;
 
-pub use build::{build, BuildError, ModelInfo};
+pub use build::{build, BuildError, ModelInfo, LOG_CATEGORIES};
 pub use schema::*;
 pub use table::{Feedthrough, Range, VariableTable};

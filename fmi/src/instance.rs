@@ -1,0 +1,259 @@
+//! One FMU instance: the variable values, the state machine, the model, the logger.
+//! Everything an instance needs lives here; the library has no mutable globals, so instances
+//! in one process (each on its own thread) never share anything.
+
+use std::ffi::CString;
+
+use model_description::table::{Range, Value, VariableTable};
+use model_description::{BaseType, Causality, LOG_CATEGORIES};
+use serde::{Deserialize, Serialize};
+
+use crate::ffi::*;
+use crate::model::{Context, Io, Model, ModelError};
+use crate::state::FsmState;
+
+/// Marks a live instance, so that a stray pointer is caught before it is used as one.
+pub(crate) const MAGIC: u64 = 0x4653_495f_464d_5532; // "FSI_FMU2"
+pub(crate) const SNAPSHOT_MAGIC: u64 = 0x4653_495f_5354_4154; // "FSI_STAT"
+
+/// Category indices into `LOG_CATEGORIES`.
+#[derive(Debug, Clone, Copy)]
+pub enum Category {
+    Warning = 0,
+    Error = 1,
+    Fatal = 2,
+    Events = 3,
+    Calls = 4,
+}
+
+/// A failure inside an entry point: logged, then returned as its status.
+#[derive(Debug)]
+pub struct Failure {
+    pub status: fmi2Status,
+    pub message: String,
+}
+
+impl Failure {
+    pub fn error(message: impl Into<String>) -> Self {
+        Failure { status: fmi2Status::ERROR, message: message.into() }
+    }
+}
+
+impl From<ModelError> for Failure {
+    fn from(e: ModelError) -> Self {
+        Failure::error(e.to_string())
+    }
+}
+
+pub type CallResult = Result<fmi2Status, Failure>;
+
+/// The saved state behind an `fmi2FMUstate` pointer.
+#[derive(Serialize, Deserialize)]
+#[serde(bound = "")]
+pub(crate) struct Snapshot<M: Model> {
+    pub(crate) guid: String,
+    pub(crate) fsm: FsmState,
+    pub(crate) time: f64,
+    pub(crate) start_time: f64,
+    pub(crate) io: Io,
+    pub(crate) dirty: bool,
+    pub(crate) model: Option<M::State>,
+}
+
+/// A boxed snapshot, tagged so that a pointer of the wrong kind is recognised.
+pub(crate) struct SnapshotBox<M: Model> {
+    pub(crate) magic: u64,
+    pub(crate) snapshot: Snapshot<M>,
+}
+
+pub struct Instance<M: Model> {
+    pub(crate) magic: u64,
+    pub(crate) name: CString,
+    pub(crate) logger: fmi2CallbackLogger,
+    pub(crate) environment: fmi2ComponentEnvironment,
+    pub(crate) log_enabled: [bool; LOG_CATEGORIES.len()],
+    pub(crate) guid: String,
+    pub(crate) table: VariableTable,
+    pub(crate) vars: M::Vars,
+    pub(crate) ctx: Context,
+    pub(crate) io: Io,
+    pub(crate) start_io: Io,
+    pub(crate) state: FsmState,
+    pub(crate) start_time: f64,
+    pub(crate) time: f64,
+    pub(crate) model: Option<M>,
+    /// Parameters or inputs changed since the model was built (initialization mode only).
+    pub(crate) dirty: bool,
+    /// Strings handed out by fmi2GetString stay valid until the next call.
+    pub(crate) string_out: Vec<CString>,
+}
+
+// SAFETY: the environment pointer belongs to the master and is only passed back to its own
+// logger; nothing else in an instance is thread-bound. The standard lets a master move an
+// instance between threads as long as it does not call it from two at once.
+unsafe impl<M: Model> Send for Instance<M> {}
+
+impl<M: Model> Instance<M> {
+    pub(crate) fn new(name: CString, logger: fmi2CallbackLogger, environment: fmi2ComponentEnvironment, logging_on: bool, ctx: Context) -> Self {
+        let mut table = VariableTable::new();
+        let vars = M::declare(&mut table);
+        let guid = model_description::build::guid(&M::info(), &table);
+        let io = Io::from_table(&table);
+        // Warnings and errors are reported unless the master switches them off; the debug
+        // categories only when logging is on.
+        let log_enabled = [true, true, true, logging_on, logging_on];
+        Instance {
+            magic: MAGIC,
+            name,
+            logger,
+            environment,
+            log_enabled,
+            guid,
+            table,
+            vars,
+            ctx,
+            start_io: io.clone(),
+            io,
+            state: FsmState::Instantiated,
+            start_time: 0.0,
+            time: 0.0,
+            model: None,
+            dirty: true,
+            string_out: Vec::new(),
+        }
+    }
+
+    pub fn log(&self, category: Category, message: &str) {
+        let status = match category {
+            Category::Warning => fmi2Status::WARNING,
+            Category::Error => fmi2Status::ERROR,
+            Category::Fatal => fmi2Status::FATAL,
+            Category::Events | Category::Calls => fmi2Status::OK,
+        };
+        log_to(self.logger, self.environment, &self.name, self.log_enabled[category as usize], status, LOG_CATEGORIES[category as usize].0, message);
+    }
+
+    pub(crate) fn logging(&self, category: Category) -> bool {
+        self.log_enabled[category as usize]
+    }
+
+    /// Check every parameter against its declared range, then build the model.
+    pub(crate) fn build_model(&self) -> Result<M, Failure> {
+        for v in &self.table.variables {
+            if v.causality != Causality::Parameter {
+                continue;
+            }
+            match &v.value {
+                Value::Real { range, unit, .. } => {
+                    let x = self.io.reals[v.vr as usize];
+                    if !range.contains(x) {
+                        return Err(parameter_range_error(&v.name, x, range, unit.as_deref(), &v.description).into());
+                    }
+                }
+                Value::Integer { min, max, .. } => {
+                    let x = self.io.integers[v.vr as usize];
+                    let (lo, hi) = (min.unwrap_or(i32::MIN), max.unwrap_or(i32::MAX));
+                    if !(lo..=hi).contains(&x) {
+                        return Err(ModelError::Parameter {
+                            name: v.name.clone(),
+                            value: x.to_string(),
+                            expected: format!("must be an integer in [{lo}, {hi}] ({})", v.description),
+                        }
+                        .into());
+                    }
+                }
+                _ => {}
+            }
+        }
+        Ok(M::initialize(&self.vars, &self.io, self.start_time, &self.ctx)?)
+    }
+
+    /// The model, built now if parameters changed since (initialization mode reads outputs
+    /// before `fmi2ExitInitializationMode`).
+    pub(crate) fn ensure_model(&mut self) -> Result<&mut M, Failure> {
+        if self.dirty || self.model.is_none() {
+            let model = self.build_model()?;
+            model.write_outputs(&self.vars, &mut self.io);
+            self.model = Some(model);
+            self.dirty = false;
+        }
+        Ok(self.model.as_mut().expect("just built"))
+    }
+
+    pub(crate) fn snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            guid: self.guid.clone(),
+            fsm: self.state,
+            time: self.time,
+            start_time: self.start_time,
+            io: self.io.clone(),
+            dirty: self.dirty,
+            model: self.model.as_ref().map(Model::save),
+        }
+    }
+
+    pub(crate) fn restore(&mut self, s: &Snapshot<M>) -> Result<(), Failure> {
+        if s.guid != self.guid {
+            return Err(Failure::error(format!(
+                "the FMU state belongs to a model with GUID {}, this instance has GUID {}",
+                s.guid, self.guid
+            )));
+        }
+        self.io = s.io.clone();
+        self.time = s.time;
+        self.start_time = s.start_time;
+        match &s.model {
+            None => self.model = None,
+            Some(state) => {
+                if self.model.is_none() {
+                    self.model = Some(M::initialize(&self.vars, &self.io, self.start_time, &self.ctx)?);
+                }
+                self.model.as_mut().expect("present").restore(state);
+            }
+        }
+        self.dirty = s.dirty;
+        self.state = s.fsm;
+        Ok(())
+    }
+
+    /// Name of a variable for messages, or a description of why there is none.
+    pub(crate) fn check_vr(&self, t: BaseType, vr: u32) -> Result<&model_description::table::Variable, Failure> {
+        self.table.get(t, vr).ok_or_else(|| {
+            Failure::error(format!(
+                "unknown value reference {vr} for type {t:?} (this model has {} {t:?} variables, value references 0..{})",
+                self.table.count(t),
+                self.table.count(t)
+            ))
+        })
+    }
+}
+
+fn parameter_range_error(name: &str, x: f64, range: &Range, unit: Option<&str>, description: &str) -> ModelError {
+    let unit = unit.map(|u| format!(" {u}")).unwrap_or_default();
+    ModelError::Parameter {
+        name: name.to_string(),
+        value: format!("{x}{unit}"),
+        expected: format!("valid range is {range} ({description})"),
+    }
+}
+
+/// Send one message through the master's logger as `"%s", message`.
+pub(crate) fn log_to(
+    logger: fmi2CallbackLogger,
+    environment: fmi2ComponentEnvironment,
+    name: &CString,
+    enabled: bool,
+    status: fmi2Status,
+    category: &str,
+    message: &str,
+) {
+    let Some(logger) = logger else { return };
+    if !enabled {
+        return;
+    }
+    let text = CString::new(message.replace('\0', " ")).expect("NULs replaced");
+    let category = CString::new(category).expect("category names have no NUL");
+    // SAFETY: the logger comes from the master's callback struct; the strings are valid,
+    // NUL-terminated and outlive the call; the format "%s" consumes exactly one char* argument.
+    unsafe { logger(environment, name.as_ptr(), status, category.as_ptr(), c"%s".as_ptr(), text.as_ptr()) };
+}
