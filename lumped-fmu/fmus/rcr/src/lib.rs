@@ -1,1 +1,2 @@
-
+//! The rcr FMU binary: every FMI 2.0 function, exported for one model.
+fmi::export_fmu!(lumped_fmu::RcrFmu);

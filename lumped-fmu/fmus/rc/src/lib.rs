@@ -1,0 +1,2 @@
+//! The rc FMU binary: every FMI 2.0 function, exported for one model.
+fmi::export_fmu!(lumped_fmu::RcFmu);

@@ -1,0 +1,118 @@
+//! The inflow waveform as an FMU: the seed's Fig. 3 half-sine, or a periodic table.
+
+use fmi::model_description::table::{IntegerVar, Range, RealVar, StringVar, VariableTable};
+use fmi::model_description::{Feedthrough, ModelInfo};
+use fmi::{Context, Io, Model, ModelError, Step};
+use serde::{Deserialize, Serialize};
+
+use crate::periodic::{parse_table, Interpolation, PeriodicSignal};
+use crate::sources::HalfSineInflow;
+
+#[derive(Clone)]
+pub struct Vars {
+    flow: RealVar,
+    cardiac_output: RealVar,
+    heart_rate: RealVar,
+    systolic_fraction: RealVar,
+    mode: IntegerVar,
+    table: StringVar,
+    interpolation: IntegerVar,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+enum Waveform {
+    HalfSine(HalfSineInflow),
+    Table(PeriodicSignal),
+}
+
+pub struct InflowFmu {
+    waveform: Waveform,
+    t: f64,
+}
+
+impl InflowFmu {
+    fn flow(&self, t: f64) -> f64 {
+        match &self.waveform {
+            Waveform::HalfSine(w) => w.flow(t),
+            Waveform::Table(s) => s.eval(t).0,
+        }
+    }
+}
+
+impl Model for InflowFmu {
+    type Vars = Vars;
+    type State = f64;
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "inflow".into(),
+            model_identifier: "inflow".into(),
+            description: "Periodic inflow waveform: the seed's half-sine (5 L/min, 67 bpm, systole a third of the cycle) or a table".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            provides_directional_derivative: false,
+            default_experiment: Some((0.0, 60.0 / 67.0 * 3.0, 1e-3)),
+        }
+    }
+
+    fn documentation() -> &'static str {
+        "<p>The flow entering the arterial tree at the aortic root, periodic.</p>\
+         <p><b>mode = 0</b> (default): the seed's Fig. 3 waveform, a half-sine in systole and no flow in diastole, \
+         <code>Q(t) = Q<sub>max</sub> sin(&pi; s/T<sub>s</sub>)</code> for s = t mod T &lt; T<sub>s</sub>, 0 otherwise, with \
+         T = 60/heart_rate, T<sub>s</sub> = systolic_fraction &middot; T and Q<sub>max</sub> = cardiac_output &middot; &pi;/(2 &middot; systolic_fraction), \
+         so that the mean flow is the cardiac output (5 L/min = 83.33 cm<sup>3</sup>/s, 67 beats per minute by default).</p>\
+         <p><b>mode = 1</b>: a table from the CSV file <code>resources/&lt;table&gt;</code> with header <code>phase,flow</code>, \
+         phase the fraction of the cycle in [0, 1), flow in cm<sup>3</sup>/s; interpolation 0 = linear, 1 = Fourier \
+         (trigonometric interpolation, which needs equally spaced phases). The shipped <code>inflow.csv</code> is the \
+         default half-sine sampled at 64 phases.</p>\
+         <p>The output is evaluated exactly at each communication point; there is no integration error.</p>"
+    }
+
+    fn declare(t: &mut VariableTable) -> Vars {
+        Vars {
+            flow: t.output("flow", "cm3/s", Feedthrough::None, "Inflow at the communication point"),
+            cardiac_output: t.parameter("cardiac_output", "cm3/s", 5000.0 / 60.0, Range::POSITIVE, "Mean flow over a cycle (mode 0)"),
+            heart_rate: t.parameter("heart_rate", "", 67.0, Range::POSITIVE, "Heart rate in beats per minute; the period is 60/heart_rate s"),
+            systolic_fraction: t.parameter(
+                "systolic_fraction",
+                "",
+                1.0 / 3.0,
+                Range { min: 0.0, max: 1.0, min_exclusive: true },
+                "Fraction of the cycle in systole (mode 0)",
+            ),
+            mode: t.integer_parameter("mode", 0, 0, 1, "0 = half-sine waveform, 1 = periodic table from resources"),
+            table: t.string_parameter("table", "inflow.csv", "Table file in the FMU's resources folder (mode 1), header phase,flow"),
+            interpolation: t.integer_parameter("interpolation", 0, 0, 1, "Table interpolation: 0 = linear, 1 = Fourier"),
+        }
+    }
+
+    fn initialize(v: &Vars, io: &Io, t0: f64, ctx: &Context) -> Result<Self, ModelError> {
+        let rate = io.get(v.heart_rate);
+        let waveform = if io.integer(v.mode) == 0 {
+            Waveform::HalfSine(HalfSineInflow::new(io.get(v.cardiac_output), rate, io.get(v.systolic_fraction)))
+        } else {
+            let (path, text) = ctx.read_resource(io.string(v.table))?;
+            let table = parse_table(&path, &text, &["phase", "flow"])?;
+            let kind = Interpolation::from_code(io.integer(v.interpolation));
+            Waveform::Table(PeriodicSignal::new(60.0 / rate, kind, &table.phase, &table.values[0], &path)?)
+        };
+        Ok(InflowFmu { waveform, t: t0 })
+    }
+
+    fn write_outputs(&self, v: &Vars, io: &mut Io) {
+        io.set(v.flow, self.flow(self.t));
+    }
+
+    fn do_step(&mut self, v: &Vars, io: &mut Io, step: Step) -> Result<(), ModelError> {
+        self.t = step.tc + step.h;
+        self.write_outputs(v, io);
+        Ok(())
+    }
+
+    fn save(&self) -> f64 {
+        self.t
+    }
+
+    fn restore(&mut self, t: &f64) {
+        self.t = *t;
+    }
+}
