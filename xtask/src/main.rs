@@ -1,1 +1,69 @@
-fn main(){}
+//! `cargo xtask <task>`: the project's tasks, in Rust so that they run the same everywhere.
+
+mod package;
+mod test;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "Project tasks for the arterial FSI components")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Subcommand)]
+enum Task {
+    /// Build the release libraries and package every component into target/fmu/<name>.fmu.
+    Fmu,
+    /// Rewrite the checked-in modelDescription.xml files from the variable tables
+    /// (lumped-fmu/reference/<name>/modelDescription.xml); review the diff before committing.
+    Bless,
+    /// Run every test: package the FMUs, cargo test, then the Python tests with fmpy in .venv.
+    Test {
+        /// Skip the Python tests.
+        #[arg(long)]
+        no_python: bool,
+    },
+    /// Create or update the Python virtual environment (.venv) the Python tests use.
+    Venv,
+}
+
+fn main() -> Result<()> {
+    match Cli::parse().task {
+        Task::Fmu => {
+            for fmu in package::package_all()? {
+                println!("{}", fmu.display());
+            }
+            Ok(())
+        }
+        Task::Bless => package::bless(),
+        Task::Test { no_python } => test::run_all(!no_python),
+        Task::Venv => test::venv().map(|_| ()),
+    }
+}
+
+/// The workspace root (the parent of this crate).
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+}
+
+/// Cargo's target directory, honouring CARGO_TARGET_DIR.
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root().join("target"))
+}
+
+/// Run a command in the workspace root; fail with the command line if it fails.
+pub fn run(cmd: &mut Command) -> Result<()> {
+    let line = format!("{cmd:?}");
+    eprintln!("+ {line}");
+    let status = cmd.current_dir(root()).status().with_context(|| format!("cannot start {line}"))?;
+    if !status.success() {
+        bail!("{line} failed with {status}");
+    }
+    Ok(())
+}

@@ -1,0 +1,29 @@
+//! `cargo xtask test`: everything CI runs.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use anyhow::{Context, Result};
+
+use crate::{package, root, run};
+
+/// The Python virtual environment with the packages of tests/python/requirements.txt.
+pub fn venv() -> Result<PathBuf> {
+    let dir = root().join(".venv");
+    let python = dir.join("bin/python");
+    if !python.exists() {
+        run(Command::new("python3").args(["-m", "venv"]).arg(&dir)).context("creating the Python virtual environment (is python3-venv installed?)")?;
+    }
+    run(Command::new(&python).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r", "tests/python/requirements.txt"]))?;
+    Ok(python)
+}
+
+pub fn run_all(python: bool) -> Result<()> {
+    package::package_all()?;
+    run(Command::new(env!("CARGO")).args(["test", "--workspace", "--release"]))?;
+    if python {
+        let py = venv()?;
+        run(Command::new(py).args(["-m", "pytest", "-q", "tests/python"]))?;
+    }
+    Ok(())
+}
