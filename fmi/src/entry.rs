@@ -525,11 +525,14 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const f
     guarded::<M>(c, Func::DeSerializeFMUstate, |inst| {
         // SAFETY: FMI contract (size bytes).
         let data = unsafe { slice(bytes as *const u8, size, "serializedState[]") }?;
+        // The GUID comes first, so that a state of another model is named as such.
+        let guid: String = bincode::deserialize(data)
+            .map_err(|e| Failure::error(format!("the serialized FMU state is not one of this project's models ({e})")))?;
+        if guid != inst.guid {
+            return Err(Failure::error(format!("the serialized FMU state belongs to GUID {guid}, not {}", inst.guid)));
+        }
         let s: Snapshot<M> = bincode::deserialize(data)
             .map_err(|e| Failure::error(format!("the serialized FMU state is not one of this model ({e})")))?;
-        if s.guid != inst.guid {
-            return Err(Failure::error(format!("the serialized FMU state belongs to GUID {}, not {}", s.guid, inst.guid)));
-        }
         store_snapshot(state, s)?;
         Ok(fmi2Status::OK)
     })

@@ -12,6 +12,8 @@ mod instance;
 pub mod model;
 pub mod state;
 pub mod uri;
+#[cfg(feature = "import")]
+pub mod import;
 
 pub use instance::Instance;
 pub use model::{Context, Io, Model, ModelError, Step};

@@ -1,1 +1,39 @@
+//! Helpers for the integration tests: the packaged `.fmu` files of `target/fmu/`, unpacked
+//! once per test binary and loaded through the importer.
 
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, OnceLock};
+
+use fmi::import::Fmu;
+
+/// The workspace's target directory.
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target"))
+}
+
+/// A packaged component, unpacked into a folder of this test binary and loaded.
+pub fn fmu(name: &str) -> Arc<Fmu> {
+    static LOADED: OnceLock<Mutex<HashMap<String, Arc<Fmu>>>> = OnceLock::new();
+    let mut loaded = LOADED.get_or_init(Default::default).lock().unwrap();
+    loaded
+        .entry(name.to_string())
+        .or_insert_with(|| {
+            let file = target_dir().join("fmu").join(format!("{name}.fmu"));
+            assert!(file.exists(), "{} is missing: run `cargo xtask fmu` (or `cargo xtask test`) first", file.display());
+            Arc::new(Fmu::unpack(&file, &unpack_dir(name)).unwrap_or_else(|e| panic!("{e}")))
+        })
+        .clone()
+}
+
+/// A private folder for this test binary to unpack `name` into.
+pub fn unpack_dir(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let binary = exe.file_stem().unwrap().to_string_lossy().into_owned();
+    target_dir().join("test-fmus").join(binary).join(name)
+}
+
+/// All component names packaged by `cargo xtask fmu`.
+pub const COMPONENTS: &[&str] = &["rcr", "resistance", "rc", "wk4", "inflow", "pressure-pulse", "heart-motion"];
