@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 pub use library::{Functions, Library, LoadError};
-pub use slave::{CallError, FmuState, LogMessage, Slave};
+pub use slave::{callbacks, CallError, FmuState, LogMessage, LogSink, Slave};
 
 use model_description::ModelDescription;
 

@@ -54,6 +54,25 @@ extern "C" fn fmi_import_log_message(env: *mut c_void, instance: *const c_char, 
     });
 }
 
+/// The callbacks an importer passes to `fmi2Instantiate`: the printf-formatting logger writing
+/// into `sink` (which must outlive the instance), and calloc/free.
+pub fn callbacks(sink: &LogSink) -> fmi2CallbackFunctions {
+    // SAFETY: fmi_import_logger has the logger's C signature (variadic), defined in logger.c.
+    let logger: fmi2CallbackLogger = Some(unsafe {
+        std::mem::transmute::<
+            unsafe extern "C" fn(*mut c_void, *const c_char, fmi2Status, *const c_char, *const c_char, ...),
+            unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
+        >(fmi_import_logger)
+    });
+    fmi2CallbackFunctions {
+        logger,
+        allocateMemory: Some(allocate),
+        freeMemory: Some(release),
+        stepFinished: None,
+        componentEnvironment: sink as *const LogSink as *mut c_void,
+    }
+}
+
 unsafe extern "C" fn allocate(n: usize, size: usize) -> *mut c_void {
     // SAFETY: calloc has no preconditions; FMUs free with `release` below.
     unsafe { libc::calloc(n, size) }
@@ -103,20 +122,7 @@ impl Slave {
     /// `fmi2Instantiate` for Co-Simulation. On failure, the error carries the FMU's messages.
     pub fn instantiate(library: Arc<Library>, name: &str, guid: &str, resource_uri: &str, logging_on: bool, echo: bool) -> Result<Slave, CallError> {
         let sink = Box::new(LogSink { messages: Mutex::new(Vec::new()), echo });
-        // SAFETY: fmi_import_logger has the logger's C signature (variadic), defined in logger.c.
-        let logger: fmi2CallbackLogger = Some(unsafe {
-            std::mem::transmute::<
-                unsafe extern "C" fn(*mut c_void, *const c_char, fmi2Status, *const c_char, *const c_char, ...),
-                unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...),
-            >(fmi_import_logger)
-        });
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger,
-            allocateMemory: Some(allocate),
-            freeMemory: Some(release),
-            stepFinished: None,
-            componentEnvironment: &*sink as *const LogSink as *mut c_void,
-        });
+        let callbacks = Box::new(callbacks(&sink));
         let c = |s: &str| CString::new(s).unwrap_or_default();
         let (name_c, guid_c, uri_c) = (c(name), c(guid), c(resource_uri));
         // SAFETY: all strings are valid for the call; callbacks outlive the instance (kept in Slave).
