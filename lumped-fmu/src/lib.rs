@@ -5,6 +5,7 @@
 //! The physics (`windkessel`, `sources`, `periodic`, `relax`) knows nothing of FMI; `fmu`
 //! holds the thin adapters. Each `.so` is a tiny crate under `fmus/` that exports one adapter.
 
+pub mod closed_form;
 pub mod fmu;
 pub mod periodic;
 pub mod relax;

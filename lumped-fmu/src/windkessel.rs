@@ -124,6 +124,7 @@ impl Wk4 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::closed_form::{half_sine_pc, half_sine_pc0};
     use std::f64::consts::PI;
 
     /// Seed Table 1, outlet 1, with C = 0.95e-4 cm⁵/dyn (see DESIGN.md).
@@ -169,32 +170,6 @@ mod tests {
         eprintln!("sinusoid: relative error {:e} at h = 2e-3, {:e} at h = 1e-3, order {order:.3}", e1 / amp, e2 / amp);
         assert!(e2 / amp < 1e-5, "relative error {} at h = 1e-3", e2 / amp);
         assert!((order - 2.0).abs() < 0.1, "observed order {order} (errors {e1:e}, {e2:e})");
-    }
-
-    /// Periodic state of the RCR under the seed's half-sine inflow, in closed form: see
-    /// `docs/lumped.md` for the derivation. Returns Pc at the start of the cycle.
-    pub(crate) fn half_sine_pc0(m: &Rcr, q_max: f64, period: f64, systole: f64) -> f64 {
-        let tau = m.tau();
-        let omega = PI / systole;
-        let k = m.rd * q_max * omega * tau / (1.0 + (omega * tau).powi(2));
-        let (e1, e2) = ((-systole / tau).exp(), (-(period - systole) / tau).exp());
-        m.pd + k * e2 * (1.0 + e1) / (1.0 - e1 * e2)
-    }
-
-    pub(crate) fn half_sine_pc(m: &Rcr, q_max: f64, period: f64, systole: f64, t: f64) -> f64 {
-        let tau = m.tau();
-        let omega = PI / systole;
-        let s = t.rem_euclid(period);
-        let x0 = half_sine_pc0(m, q_max, period, systole);
-        let g = 1.0 + (omega * tau).powi(2);
-        let xp = |s: f64| m.pd + m.rd * q_max * ((omega * s).sin() - omega * tau * (omega * s).cos()) / g;
-        let a = x0 - xp(0.0);
-        if s <= systole {
-            xp(s) + a * (-s / tau).exp()
-        } else {
-            let x_end = xp(systole) + a * (-systole / tau).exp();
-            m.pd + (x_end - m.pd) * (-(s - systole) / tau).exp()
-        }
     }
 
     #[test]

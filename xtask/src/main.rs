@@ -31,6 +31,12 @@ enum Task {
     },
     /// Create or update the Python virtual environment (.venv) the Python tests use.
     Venv,
+    /// The main job for now: package the FMUs and drive the rcr outlet with the inflow
+    /// waveform through the master (arguments after `--` go to `master demo`).
+    Demo {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
 }
 
 fn main() -> Result<()> {
@@ -44,6 +50,10 @@ fn main() -> Result<()> {
         Task::Bless => package::bless(),
         Task::Test { no_python } => test::run_all(!no_python),
         Task::Venv => test::venv().map(|_| ()),
+        Task::Demo { args } => {
+            package::package_all()?;
+            run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "demo"]).args(args))
+        }
     }
 }
 

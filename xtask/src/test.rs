@@ -20,7 +20,7 @@ pub fn venv() -> Result<PathBuf> {
 
 pub fn run_all(python: bool) -> Result<()> {
     package::package_all()?;
-    run(Command::new(env!("CARGO")).args(["test", "--workspace", "--release"]))?;
+    run(Command::new(env!("CARGO")).args(["test", "--workspace"]))?;
     if python {
         let py = venv()?;
         run(Command::new(py).args(["-m", "pytest", "-q", "tests/python"]))?;
