@@ -19,9 +19,9 @@ pub type RcrFmu = fmu::outlet::OutletFmu<windkessel::Rcr>;
 pub type ResistanceFmu = fmu::outlet::OutletFmu<windkessel::Resistance>;
 pub type RcFmu = fmu::outlet::OutletFmu<windkessel::Rc>;
 pub type Wk4Fmu = fmu::outlet::OutletFmu<windkessel::Wk4>;
-pub use fmu::heart_motion::HeartMotionFmu;
-pub use fmu::inflow::InflowFmu;
-pub use fmu::pressure_pulse::PressurePulseFmu;
+pub type InflowFmu = fmu::source::SourceFmu<fmu::inflow::Inflow>;
+pub type PressurePulseFmu = fmu::source::SourceFmu<fmu::pressure_pulse::Pulse>;
+pub type HeartMotionFmu = fmu::source::SourceFmu<fmu::heart_motion::HeartMotion>;
 
 /// What packaging needs to know of one component.
 pub struct Component {

@@ -3,7 +3,9 @@
 
 use fmi::model_description::table::{IntegerVar, Range, RealVec, StringVar, VariableTable};
 use fmi::model_description::{Feedthrough, ModelInfo};
-use fmi::{Context, Io, Model, ModelError, Step};
+use fmi::{Context, Io, ModelError};
+
+use super::source::Source;
 
 use crate::periodic::{parse_table, Interpolation, PeriodicSignal};
 
@@ -22,26 +24,17 @@ pub struct Vars {
     table: StringVar,
 }
 
-pub struct HeartMotionFmu {
+pub struct HeartMotion {
     /// tx, ty, tz, rx, ry, rz.
     signals: Vec<PeriodicSignal>,
     center: [f64; 3],
-    t: f64,
 }
 
-impl Model for HeartMotionFmu {
+impl Source for HeartMotion {
     type Vars = Vars;
-    type State = f64;
 
     fn info() -> ModelInfo {
-        ModelInfo {
-            model_name: "heart-motion".into(),
-            model_identifier: "heart_motion".into(),
-            description: "Rigid motion of the aortic-root ring from a periodic table of phases (translation, rotation vector, rates)".into(),
-            version: env!("CARGO_PKG_VERSION").into(),
-            provides_directional_derivative: false,
-            default_experiment: Some((0.0, 60.0 / 67.0, 1e-3)),
-        }
+        super::model_info("heart-motion", "heart_motion", "Rigid motion of the aortic-root ring from a periodic table of phases (translation, rotation vector, rates)", false, (0.0, 60.0 / 67.0, 1e-3))
     }
 
     fn documentation() -> &'static str {
@@ -75,7 +68,7 @@ impl Model for HeartMotionFmu {
         }
     }
 
-    fn initialize(v: &Vars, io: &Io, t0: f64, ctx: &Context) -> Result<Self, ModelError> {
+    fn build(v: &Vars, io: &Io, ctx: &Context) -> Result<Self, ModelError> {
         let (path, text) = ctx.read_resource(io.string(v.table))?;
         let table = parse_table(&path, &text, &COLUMNS)?;
         let kind = Interpolation::from_code(io.integer(v.interpolation));
@@ -86,12 +79,12 @@ impl Model for HeartMotionFmu {
             .map(|column| PeriodicSignal::new(period, kind, &table.phase, column, &path))
             .collect::<Result<Vec<_>, _>>()?;
         let c = io.slice(v.center);
-        Ok(HeartMotionFmu { signals, center: [c[0], c[1], c[2]], t: t0 })
+        Ok(HeartMotion { signals, center: [c[0], c[1], c[2]] })
     }
 
-    fn write_outputs(&self, v: &Vars, io: &mut Io) {
+    fn write(&self, v: &Vars, t: f64, io: &mut Io) {
         for (k, s) in self.signals.iter().enumerate() {
-            let (value, rate) = s.eval(self.t);
+            let (value, rate) = s.eval(t);
             let (out, out_rate) = if k < 3 { (v.translation, v.translation_rate) } else { (v.rotation, v.rotation_rate) };
             io.set(out.at(k % 3), value);
             io.set(out_rate.at(k % 3), rate);
@@ -99,19 +92,5 @@ impl Model for HeartMotionFmu {
                 io.set(v.center_now.at(k), self.center[k] + value);
             }
         }
-    }
-
-    fn do_step(&mut self, v: &Vars, io: &mut Io, step: Step) -> Result<(), ModelError> {
-        self.t = step.tc + step.h;
-        self.write_outputs(v, io);
-        Ok(())
-    }
-
-    fn save(&self) -> f64 {
-        self.t
-    }
-
-    fn restore(&mut self, t: &f64) {
-        self.t = *t;
     }
 }

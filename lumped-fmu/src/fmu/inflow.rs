@@ -2,7 +2,9 @@
 
 use fmi::model_description::table::{IntegerVar, Range, RealVar, StringVar, VariableTable};
 use fmi::model_description::{Feedthrough, ModelInfo};
-use fmi::{Context, Io, Model, ModelError, Step};
+use fmi::{Context, Io, ModelError};
+
+use super::source::Source;
 use serde::{Deserialize, Serialize};
 
 use crate::periodic::{parse_table, Interpolation, PeriodicSignal};
@@ -25,12 +27,11 @@ enum Waveform {
     Table(PeriodicSignal),
 }
 
-pub struct InflowFmu {
+pub struct Inflow {
     waveform: Waveform,
-    t: f64,
 }
 
-impl InflowFmu {
+impl Inflow {
     fn flow(&self, t: f64) -> f64 {
         match &self.waveform {
             Waveform::HalfSine(w) => w.flow(t),
@@ -39,19 +40,11 @@ impl InflowFmu {
     }
 }
 
-impl Model for InflowFmu {
+impl Source for Inflow {
     type Vars = Vars;
-    type State = f64;
 
     fn info() -> ModelInfo {
-        ModelInfo {
-            model_name: "inflow".into(),
-            model_identifier: "inflow".into(),
-            description: "Periodic inflow waveform: the seed's half-sine (5 L/min, 67 bpm, systole a third of the cycle) or a table".into(),
-            version: env!("CARGO_PKG_VERSION").into(),
-            provides_directional_derivative: false,
-            default_experiment: Some((0.0, 60.0 / 67.0 * 3.0, 1e-3)),
-        }
+        super::model_info("inflow", "inflow", "Periodic inflow waveform: the seed's half-sine (5 L/min, 67 bpm, systole a third of the cycle) or a table", false, (0.0, 60.0 / 67.0 * 3.0, 1e-3))
     }
 
     fn documentation() -> &'static str {
@@ -85,7 +78,7 @@ impl Model for InflowFmu {
         }
     }
 
-    fn initialize(v: &Vars, io: &Io, t0: f64, ctx: &Context) -> Result<Self, ModelError> {
+    fn build(v: &Vars, io: &Io, ctx: &Context) -> Result<Self, ModelError> {
         let rate = io.get(v.heart_rate);
         let waveform = if io.integer(v.mode) == 0 {
             Waveform::HalfSine(HalfSineInflow::new(io.get(v.cardiac_output), rate, io.get(v.systolic_fraction)))
@@ -95,24 +88,10 @@ impl Model for InflowFmu {
             let kind = Interpolation::from_code(io.integer(v.interpolation));
             Waveform::Table(PeriodicSignal::new(60.0 / rate, kind, &table.phase, &table.values[0], &path)?)
         };
-        Ok(InflowFmu { waveform, t: t0 })
+        Ok(Inflow { waveform })
     }
 
-    fn write_outputs(&self, v: &Vars, io: &mut Io) {
-        io.set(v.flow, self.flow(self.t));
-    }
-
-    fn do_step(&mut self, v: &Vars, io: &mut Io, step: Step) -> Result<(), ModelError> {
-        self.t = step.tc + step.h;
-        self.write_outputs(v, io);
-        Ok(())
-    }
-
-    fn save(&self) -> f64 {
-        self.t
-    }
-
-    fn restore(&mut self, t: &f64) {
-        self.t = *t;
+    fn write(&self, v: &Vars, t: f64, io: &mut Io) {
+        io.set(v.flow, self.flow(t));
     }
 }

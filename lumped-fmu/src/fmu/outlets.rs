@@ -10,14 +10,7 @@ use super::outlet::Outlet;
 use crate::windkessel::{Rc, Rcr, Resistance, Wk4};
 
 fn info(name: &str, description: &str) -> ModelInfo {
-    ModelInfo {
-        model_name: name.into(),
-        model_identifier: name.into(),
-        description: description.into(),
-        version: env!("CARGO_PKG_VERSION").into(),
-        provides_directional_derivative: true,
-        default_experiment: Some((0.0, 5.0, 1e-3)),
-    }
+    super::model_info(name, name, description, true, (0.0, 5.0, 1e-3))
 }
 
 const RP: (&str, &str, f64) = ("Rp", "Proximal resistance", 500.0);

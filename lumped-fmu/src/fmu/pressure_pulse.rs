@@ -2,7 +2,9 @@
 
 use fmi::model_description::table::{IntegerVar, Range, RealVar, VariableTable};
 use fmi::model_description::{Feedthrough, ModelInfo};
-use fmi::{Context, Io, Model, ModelError, Step};
+use fmi::{Context, Io, ModelError};
+
+use super::source::Source;
 
 use crate::sources::{PressurePulse, PulseShape};
 
@@ -15,24 +17,15 @@ pub struct Vars {
     shape: IntegerVar,
 }
 
-pub struct PressurePulseFmu {
+pub struct Pulse {
     pulse: PressurePulse,
-    t: f64,
 }
 
-impl Model for PressurePulseFmu {
+impl Source for Pulse {
     type Vars = Vars;
-    type State = f64;
 
     fn info() -> ModelInfo {
-        ModelInfo {
-            model_name: "pressure-pulse".into(),
-            model_identifier: "pressure_pulse".into(),
-            description: "A pressure held for a given time then released (default 1.3332e4 dyn/cm2 for 3 ms)".into(),
-            version: env!("CARGO_PKG_VERSION").into(),
-            provides_directional_derivative: false,
-            default_experiment: Some((0.0, 0.02, 1e-4)),
-        }
+        super::model_info("pressure-pulse", "pressure_pulse", "A pressure held for a given time then released (default 1.3332e4 dyn/cm2 for 3 ms)", false, (0.0, 0.02, 1e-4))
     }
 
     fn documentation() -> &'static str {
@@ -53,27 +46,13 @@ impl Model for PressurePulseFmu {
         }
     }
 
-    fn initialize(v: &Vars, io: &Io, t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
+    fn build(v: &Vars, io: &Io, _ctx: &Context) -> Result<Self, ModelError> {
         let shape = if io.integer(v.shape) == 1 { PulseShape::Cosine } else { PulseShape::Rectangular };
         let pulse = PressurePulse { amplitude: io.get(v.amplitude), duration: io.get(v.duration), onset: io.get(v.onset), shape };
-        Ok(PressurePulseFmu { pulse, t: t0 })
+        Ok(Pulse { pulse })
     }
 
-    fn write_outputs(&self, v: &Vars, io: &mut Io) {
-        io.set(v.pressure, self.pulse.pressure(self.t));
-    }
-
-    fn do_step(&mut self, v: &Vars, io: &mut Io, step: Step) -> Result<(), ModelError> {
-        self.t = step.tc + step.h;
-        self.write_outputs(v, io);
-        Ok(())
-    }
-
-    fn save(&self) -> f64 {
-        self.t
-    }
-
-    fn restore(&mut self, t: &f64) {
-        self.t = *t;
+    fn write(&self, v: &Vars, t: f64, io: &mut Io) {
+        io.set(v.pressure, self.pulse.pressure(t));
     }
 }
