@@ -6,6 +6,34 @@ use model_description::{build, BuildError, ModelDescription};
 
 use crate::model::Model;
 
+/// What packaging needs to know of one component.
+pub struct Component {
+    /// `.fmu` file name (without extension).
+    pub name: &'static str,
+    /// Cargo package that builds its cdylib.
+    pub package: &'static str,
+    /// Folder the `.fmu`'s resources come from, and the files of it to ship.
+    pub resources_dir: &'static str,
+    pub resources: &'static [&'static str],
+    pub model_description: fn() -> Result<ModelDescription, BuildError>,
+    pub documentation: fn() -> String,
+}
+
+/// A [`Component`] entry for a model type.
+#[macro_export]
+macro_rules! component {
+    ($name:literal, $package:literal, $model:ty, $resources_dir:expr, $resources:expr) => {
+        $crate::describe::Component {
+            name: $name,
+            package: $package,
+            resources_dir: $resources_dir,
+            resources: $resources,
+            model_description: $crate::describe::model_description::<$model>,
+            documentation: $crate::describe::documentation_html::<$model>,
+        }
+    };
+}
+
 /// The variable table of a model, as its binary builds it at instantiation.
 pub fn table<M: Model>() -> VariableTable {
     let mut t = VariableTable::new();

@@ -1,6 +1,8 @@
 //! Helpers for the integration tests: the packaged `.fmu` files of `target/fmu/`, unpacked
 //! once per test binary and loaded through the importer.
 
+pub mod affine;
+
 use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -37,3 +39,8 @@ pub fn unpack_dir(name: &str) -> PathBuf {
 
 /// All component names packaged by `cargo xtask fmu`.
 pub const COMPONENTS: &[&str] = &["rcr", "resistance", "rc", "wk4", "inflow", "pressure-pulse", "heart-motion"];
+
+/// The test components packaged next to the project's (by `cargo xtask fmu`).
+pub fn components() -> Vec<fmi::describe::Component> {
+    vec![fmi::component!("affine", "test-affine", affine::Affine, "", &[])]
+}

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{anyhow, Context, Result};
-use lumped_fmu::Component;
+use fmi::describe::Component;
 use zip::write::SimpleFileOptions;
 
 use crate::{root, run, target_dir};
@@ -19,9 +19,17 @@ fn model_description_xml(c: &Component) -> Result<String> {
     Ok((c.model_description)().map_err(|e| anyhow!("{}: {e}", c.name))?.to_xml())
 }
 
+/// The project's components, and the test components of `tests/` (packaged alike, so that
+/// the master's tests can load them).
+fn all_components() -> Vec<Component> {
+    let mut all = lumped_fmu::components();
+    all.extend(tests::components());
+    all
+}
+
 /// Build every component library in release mode, then write target/fmu/<name>.fmu.
 pub fn package_all() -> Result<Vec<PathBuf>> {
-    let components = lumped_fmu::components();
+    let components = all_components();
     let mut cargo = Command::new(env!("CARGO"));
     cargo.args(["build", "--release"]);
     for c in &components {
@@ -51,7 +59,7 @@ fn package(c: &Component, out_dir: &Path) -> Result<PathBuf> {
     zip.write_all(&binary)?;
     zip.add_directory("resources/", deflate)?;
     for r in c.resources {
-        let src = root().join("lumped-fmu/resources").join(r);
+        let src = Path::new(c.resources_dir).join(r);
         zip.start_file(format!("resources/{r}"), deflate)?;
         zip.write_all(&fs::read(&src).with_context(|| format!("reading {}", src.display()))?)?;
     }

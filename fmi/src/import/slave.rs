@@ -105,6 +105,10 @@ impl std::error::Error for CallError {}
 /// An FMU state saved with `fmi2GetFMUstate`, freed with its instance.
 pub struct FmuState(fmi2FMUstate);
 
+// SAFETY: the state is only handed back to the instance it came from, which may move between
+// threads (see Slave); it is never used from two threads at once.
+unsafe impl Send for FmuState {}
+
 pub struct Slave {
     pub library: Arc<Library>,
     pub component: fmi2Component,
@@ -202,6 +206,21 @@ impl Slave {
         // SAFETY: live instance; both arrays have vr.len() elements.
         let s = unsafe { (self.library.functions.fmi2SetInteger)(self.component, vr.as_ptr(), vr.len(), values.as_ptr()) };
         self.check("fmi2SetInteger", s)
+    }
+    pub fn set_boolean(&self, vr: &[u32], values: &[bool]) -> Result<fmi2Status, CallError> {
+        assert_eq!(vr.len(), values.len());
+        let v: Vec<fmi2Boolean> = values.iter().map(|&b| b as fmi2Boolean).collect();
+        // SAFETY: live instance; both arrays have vr.len() elements.
+        let s = unsafe { (self.library.functions.fmi2SetBoolean)(self.component, vr.as_ptr(), vr.len(), v.as_ptr()) };
+        self.check("fmi2SetBoolean", s)
+    }
+    pub fn set_string(&self, vr: &[u32], values: &[&str]) -> Result<fmi2Status, CallError> {
+        assert_eq!(vr.len(), values.len());
+        let owned: Vec<CString> = values.iter().map(|s| CString::new(s.replace('\0', " ")).expect("NULs replaced")).collect();
+        let ptrs: Vec<fmi2String> = owned.iter().map(|s| s.as_ptr()).collect();
+        // SAFETY: live instance; both arrays have vr.len() elements; the strings outlive the call.
+        let s = unsafe { (self.library.functions.fmi2SetString)(self.component, vr.as_ptr(), vr.len(), ptrs.as_ptr()) };
+        self.check("fmi2SetString", s)
     }
     /// First-order input derivatives (the master's end-of-step iterate, DESIGN.md time convention).
     pub fn set_input_derivatives(&self, vr: &[u32], values: &[f64]) -> Result<fmi2Status, CallError> {

@@ -1,0 +1,264 @@
+//! Bind a scene to FMUs: load each component, resolve every `component.variable` to value
+//! references, and check connections (causality, size, unit), parameters, the coupled group
+//! and the outputs. Each error names the line, the wrong name and what would be valid.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use fmi::import::Fmu;
+use fmi::model_description::{BaseType, Causality, CoSimulation, ModelDescription, ScalarVariable};
+use toml::Spanned;
+
+use crate::scene::{LoadedScene, Scheme, SceneError};
+
+/// A component of the scene, unpacked and loaded (not yet instantiated).
+pub struct BoundComponent {
+    pub name: String,
+    pub fmu: Fmu,
+    pub parameters: Vec<Parameter>,
+}
+
+impl BoundComponent {
+    fn cs(&self) -> &CoSimulation {
+        self.fmu.model_description.co_simulation.as_ref().expect("checked when loaded")
+    }
+    pub fn can_interpolate_inputs(&self) -> bool {
+        CoSimulation::flag(self.cs().can_interpolate_inputs)
+    }
+    pub fn can_get_and_set_state(&self) -> bool {
+        CoSimulation::flag(self.cs().can_get_and_set_fmu_state)
+    }
+    pub fn can_serialize_state(&self) -> bool {
+        CoSimulation::flag(self.cs().can_serialize_fmu_state)
+    }
+}
+
+/// A parameter value to set before initialization.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Parameter {
+    Real(u32, f64),
+    Integer(u32, i32),
+    Boolean(u32, bool),
+    String(u32, String),
+}
+
+/// A resolved `component.variable`: one value reference for a scalar, N for a vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Port {
+    pub component: usize,
+    pub name: String,
+    pub vrs: Vec<u32>,
+    pub unit: Option<String>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    pub from: Port,
+    pub to: Port,
+    pub factor: f64,
+}
+
+pub struct Bound {
+    pub components: Vec<BoundComponent>,
+    pub links: Vec<Link>,
+    pub outputs: Vec<Port>,
+    /// Indices into `components`, in serial order.
+    pub group: Vec<usize>,
+}
+
+/// Where packaged project components (`fmu = "name"`) are found, and where FMUs are unpacked.
+pub struct Places {
+    pub fmu_dir: PathBuf,
+    pub unpack_dir: PathBuf,
+}
+
+fn names(vars: &[&ScalarVariable]) -> String {
+    let mut n: Vec<String> = Vec::new();
+    for v in vars {
+        // Show a vector once, as name[1..N].
+        let base = v.name.split('[').next().unwrap_or(&v.name);
+        let shown = if v.name.contains('[') { format!("{base}[..]") } else { v.name.clone() };
+        if !n.contains(&shown) {
+            n.push(shown);
+        }
+    }
+    if n.is_empty() {
+        "none".into()
+    } else {
+        n.join(", ")
+    }
+}
+
+/// A variable by name: a scalar, or the vector `name[1]`, `name[2]`, ...
+fn resolve_variable<'a>(md: &'a ModelDescription, name: &str) -> Vec<&'a ScalarVariable> {
+    if let Some((_, v)) = md.variable(name) {
+        return vec![v];
+    }
+    let mut out = Vec::new();
+    for i in 1.. {
+        match md.variable(&format!("{name}[{i}]")) {
+            Some((_, v)) => out.push(v),
+            None => break,
+        }
+    }
+    out
+}
+
+pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> {
+    let scene = &loaded.scene;
+    let err = |span: &Range<usize>, m: String| loaded.error(span, m);
+
+    if !(*scene.time.step.get_ref() > 0.0) {
+        return Err(err(&scene.time.step.span(), format!("time.step = {} must be positive", scene.time.step.get_ref())));
+    }
+    if !(*scene.time.stop.get_ref() > scene.time.start) {
+        return Err(err(&scene.time.stop.span(), format!("time.stop = {} must be after time.start = {}", scene.time.stop.get_ref(), scene.time.start)));
+    }
+    if *scene.coupling.predictor.get_ref() > 2 {
+        return Err(err(&scene.coupling.predictor.span(), format!("coupling.predictor = {}: the extrapolation order is 0, 1 or 2", scene.coupling.predictor.get_ref())));
+    }
+
+    let mut components = Vec::new();
+    for (name, spec) in &scene.components {
+        let span = name.span();
+        if name.get_ref().contains('.') {
+            return Err(err(&span, format!("component name '{}' contains a '.', which separates component and variable", name.get_ref())));
+        }
+        let (source, span) = match (&spec.fmu, &spec.path) {
+            (Some(f), None) => (places.fmu_dir.join(format!("{}.fmu", f.get_ref())), f.span()),
+            (None, Some(p)) => (loaded.dir().join(p.get_ref()), p.span()),
+            _ => return Err(err(&span, format!("component '{}' needs exactly one of fmu = \"<project component>\" or path = \"<file.fmu>\"", name.get_ref()))),
+        };
+        if !source.is_file() {
+            let hint = if spec.fmu.is_some() {
+                let known: Vec<String> = std::fs::read_dir(&places.fmu_dir)
+                    .map(|d| d.filter_map(|e| e.ok()).filter_map(|e| e.file_name().to_str().and_then(|n| n.strip_suffix(".fmu")).map(String::from)).collect())
+                    .unwrap_or_default();
+                format!("; packaged components in {}: {} (cargo xtask run packages them)", places.fmu_dir.display(), if known.is_empty() { "none".into() } else { known.join(", ") })
+            } else {
+                String::new()
+            };
+            return Err(err(&span, format!("component '{}': {} does not exist{hint}", name.get_ref(), source.display())));
+        }
+        let fmu = Fmu::unpack(&source, &places.unpack_dir.join(name.get_ref())).map_err(|e| err(&span, format!("component '{}': {e}", name.get_ref())))?;
+        let mut parameters = Vec::new();
+        for (pname, value) in &spec.parameters {
+            parameters.push(parameter(&fmu.model_description, name.get_ref(), pname, value).map_err(|m| err(&value.span(), m))?);
+        }
+        components.push(BoundComponent { name: name.get_ref().clone(), fmu, parameters });
+    }
+    let component_names = || components.iter().map(|c| c.name.clone()).collect::<Vec<_>>().join(", ");
+
+    let port = |text: &Spanned<String>, want: Causality| -> Result<Port, SceneError> {
+        let span = text.span();
+        let (cname, vname) = text
+            .get_ref()
+            .split_once('.')
+            .ok_or_else(|| err(&span, format!("'{}' should be component.variable", text.get_ref())))?;
+        let ci = components
+            .iter()
+            .position(|c| c.name == cname)
+            .ok_or_else(|| err(&span, format!("unknown component '{cname}' in '{}' (components: {})", text.get_ref(), component_names())))?;
+        let md = &components[ci].fmu.model_description;
+        let of_kind: Vec<&ScalarVariable> = md.model_variables.variables.iter().filter(|v| v.causality() == want).collect();
+        let vars = resolve_variable(md, vname);
+        if vars.is_empty() {
+            return Err(err(&span, format!("component '{cname}' has no variable '{vname}' ({:?} variables: {})", want, names(&of_kind))));
+        }
+        for v in &vars {
+            if v.causality() != want {
+                return Err(err(&span, format!("'{}' has causality {:?}, but {:?} is needed here ({:?} variables of '{cname}': {})", v.name, v.causality(), want, want, names(&of_kind))));
+            }
+            if v.base_type() != Some(BaseType::Real) {
+                return Err(err(&span, format!("'{}' is not a Real variable; only Real variables can be connected", v.name)));
+            }
+        }
+        Ok(Port { component: ci, name: text.get_ref().clone(), vrs: vars.iter().map(|v| v.value_reference).collect(), unit: vars[0].unit().map(String::from) })
+    };
+
+    let mut links: Vec<Link> = Vec::new();
+    for c in &scene.connections {
+        let from = port(&c.from, Causality::Output)?;
+        let to = port(&c.to, Causality::Input)?;
+        if from.vrs.len() != to.vrs.len() {
+            return Err(err(&c.to.span(), format!("size mismatch: '{}' has {} elements, '{}' has {}", from.name, from.vrs.len(), to.name, to.vrs.len())));
+        }
+        if let (Some(a), Some(b)) = (&from.unit, &to.unit) {
+            if a != b {
+                return Err(err(&c.to.span(), format!("unit mismatch: '{}' is in {a}, '{}' in {b}", from.name, to.name)));
+            }
+        }
+        if let Some(other) = links.iter().find(|l| l.to.component == to.component && l.to.vrs.iter().any(|v| to.vrs.contains(v))) {
+            return Err(err(&c.to.span(), format!("input '{}' is already fed by '{}'; an input takes one connection", to.name, other.from.name)));
+        }
+        if !c.factor.is_finite() {
+            return Err(err(&c.to.span(), format!("factor = {} must be finite", c.factor)));
+        }
+        links.push(Link { from, to, factor: c.factor });
+    }
+
+    let mut group = Vec::new();
+    for g in &scene.coupling.group {
+        let i = components
+            .iter()
+            .position(|c| &c.name == g.get_ref())
+            .ok_or_else(|| err(&g.span(), format!("unknown component '{}' in coupling.group (components: {})", g.get_ref(), component_names())))?;
+        if group.contains(&i) {
+            return Err(err(&g.span(), format!("'{}' appears twice in coupling.group", g.get_ref())));
+        }
+        if scene.coupling.scheme == Scheme::Implicit && !components[i].can_get_and_set_state() {
+            return Err(err(
+                &g.span(),
+                format!("'{}' cannot be in the implicit group: its FMU lacks canGetAndSetFMUstate, so its steps cannot be rolled back", g.get_ref()),
+            ));
+        }
+        group.push(i);
+    }
+    if scene.coupling.scheme == Scheme::Implicit && group.is_empty() {
+        return Err(SceneError { file: loaded.path.clone(), line: None, message: "coupling.scheme = \"implicit\" needs coupling.group, the components to iterate".into() });
+    }
+
+    let mut outputs = Vec::new();
+    for o in &scene.output.variables {
+        outputs.push(port(o, Causality::Output)?);
+    }
+    if scene.output.every == 0 {
+        return Err(SceneError { file: loaded.path.clone(), line: None, message: "output.every must be at least 1".into() });
+    }
+    Ok(Bound { components, links, outputs, group })
+}
+
+fn parameter(md: &ModelDescription, component: &str, name: &Spanned<String>, value: &Spanned<toml::Value>) -> Result<Parameter, String> {
+    let params: Vec<&ScalarVariable> = md.model_variables.variables.iter().filter(|v| v.causality() == Causality::Parameter).collect();
+    let v = match md.variable(name.get_ref()) {
+        Some((_, v)) if v.causality() == Causality::Parameter => v,
+        _ => return Err(format!("component '{component}' has no parameter '{}' (parameters: {})", name.get_ref(), names(&params))),
+    };
+    let vr = v.value_reference;
+    let wrong = |t: &str| format!("parameter '{}' of '{component}' is {t}; {} is not one", name.get_ref(), value.get_ref());
+    Ok(match (v.base_type(), value.get_ref()) {
+        (Some(BaseType::Real), toml::Value::Float(x)) => Parameter::Real(vr, *x),
+        (Some(BaseType::Real), toml::Value::Integer(x)) => Parameter::Real(vr, *x as f64),
+        (Some(BaseType::Real), _) => return Err(wrong("a Real")),
+        (Some(BaseType::Integer), toml::Value::Integer(x)) => Parameter::Integer(vr, i32::try_from(*x).map_err(|_| wrong("a 32-bit Integer"))?),
+        (Some(BaseType::Integer), _) => return Err(wrong("an Integer")),
+        (Some(BaseType::Boolean), toml::Value::Boolean(b)) => Parameter::Boolean(vr, *b),
+        (Some(BaseType::Boolean), _) => return Err(wrong("a Boolean")),
+        (Some(BaseType::String), toml::Value::String(s)) => Parameter::String(vr, s.clone()),
+        _ => return Err(wrong("a String")),
+    })
+}
+
+/// The default folder of packaged project components: target/fmu of the workspace the
+/// current directory is in, else ./target/fmu.
+pub fn default_fmu_dir() -> PathBuf {
+    let mut dir = std::env::current_dir().unwrap_or_default();
+    loop {
+        if dir.join("target/fmu").is_dir() {
+            return dir.join("target/fmu");
+        }
+        if !dir.pop() {
+            return Path::new("target/fmu").to_path_buf();
+        }
+    }
+}

@@ -1,0 +1,180 @@
+//! Interface quasi-Newton with an inverse Jacobian from a least-squares model (IQN-ILS,
+//! Degroote et al. 2009), with reuse of past time steps and a QR filter.
+//!
+//! With residuals r = H(x) − x, the columns V = [Δr] and W = [ΔH(x)] collected over the
+//! iterations (newest first), the next iterate is x ← H(x) + W α, α = argmin ‖V α + r‖. The
+//! first iteration of a step without any column is a constant relaxation. For an affine H
+//! of dimension n the method is equivalent to GMRES and converges in at most n + 1 iterations.
+//!
+//! QR filter: the columns are orthogonalized newest first (modified Gram–Schmidt); a column
+//! whose new direction is shorter than `filter` times its length is nearly dependent on newer
+//! ones and is dropped.
+
+use std::collections::VecDeque;
+
+use serde::{Deserialize, Serialize};
+
+use super::{dot, norm};
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct IqnIls {
+    pub initial_omega: f64,
+    /// Past time steps whose columns are reused.
+    pub reuse: usize,
+    pub filter: f64,
+    /// This step's columns (Δr, ΔH), newest first.
+    columns: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Columns of past steps, newest step first.
+    past: VecDeque<Vec<(Vec<f64>, Vec<f64>)>>,
+    previous: Option<(Vec<f64>, Vec<f64>)>,
+    /// Columns kept after filtering in the last update (for diagnostics).
+    pub last_rank: usize,
+}
+
+impl IqnIls {
+    pub fn new(initial_omega: f64, reuse: usize, filter: f64) -> Self {
+        IqnIls { initial_omega, reuse, filter, columns: Vec::new(), past: VecDeque::new(), previous: None, last_rank: 0 }
+    }
+
+    pub fn start_step(&mut self) {
+        self.columns.clear();
+        self.previous = None;
+    }
+
+    pub fn end_step(&mut self) {
+        if self.reuse > 0 && !self.columns.is_empty() {
+            self.past.push_front(std::mem::take(&mut self.columns));
+            self.past.truncate(self.reuse);
+        }
+        self.columns.clear();
+        self.previous = None;
+    }
+
+    pub fn next(&mut self, x: &[f64], x_tilde: &[f64], out: &mut [f64]) {
+        let r: Vec<f64> = x_tilde.iter().zip(x).map(|(a, b)| a - b).collect();
+        if let Some((r_prev, xt_prev)) = &self.previous {
+            let dr: Vec<f64> = r.iter().zip(r_prev).map(|(a, b)| a - b).collect();
+            let dxt: Vec<f64> = x_tilde.iter().zip(xt_prev).map(|(a, b)| a - b).collect();
+            self.columns.insert(0, (dr, dxt));
+        }
+        self.previous = Some((r.clone(), x_tilde.to_vec()));
+
+        let all: Vec<&(Vec<f64>, Vec<f64>)> = self.columns.iter().chain(self.past.iter().flatten()).collect();
+        match least_squares(&all, &r, self.filter) {
+            Some((alpha, kept)) => {
+                self.last_rank = kept.len();
+                out.copy_from_slice(x_tilde);
+                for (a, &k) in alpha.iter().zip(&kept) {
+                    for (o, w) in out.iter_mut().zip(&all[k].1) {
+                        *o += a * w;
+                    }
+                }
+            }
+            None => {
+                self.last_rank = 0;
+                for ((o, xi), ri) in out.iter_mut().zip(x).zip(&r) {
+                    *o = xi + self.initial_omega * ri;
+                }
+            }
+        }
+    }
+}
+
+/// α = argmin ‖V α + r‖ over the columns that pass the filter; returns α and the indices of
+/// the columns kept, or None when no column is left.
+fn least_squares(columns: &[&(Vec<f64>, Vec<f64>)], r: &[f64], filter: f64) -> Option<(Vec<f64>, Vec<usize>)> {
+    let mut q: Vec<Vec<f64>> = Vec::new();
+    let mut rmat: Vec<Vec<f64>> = Vec::new(); // rmat[j][i]: R entry (i, j), i ≤ j
+    let mut kept = Vec::new();
+    for (k, (v, _)) in columns.iter().enumerate() {
+        let length = norm(v);
+        if length == 0.0 {
+            continue;
+        }
+        let mut w = v.clone();
+        let mut coeffs = Vec::with_capacity(q.len() + 1);
+        for qi in &q {
+            let c = dot(qi, &w);
+            for (wj, qj) in w.iter_mut().zip(qi) {
+                *wj -= c * qj;
+            }
+            coeffs.push(c);
+        }
+        let rest = norm(&w);
+        if rest < filter * length {
+            continue;
+        }
+        for wj in &mut w {
+            *wj /= rest;
+        }
+        coeffs.push(rest);
+        q.push(w);
+        rmat.push(coeffs);
+        kept.push(k);
+    }
+    if kept.is_empty() {
+        return None;
+    }
+    // R α = −Qᵀ r, back substitution.
+    let n = kept.len();
+    let b: Vec<f64> = q.iter().map(|qi| -dot(qi, r)).collect();
+    let mut alpha = vec![0.0; n];
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for j in i + 1..n {
+            s -= rmat[j][i] * alpha[j];
+        }
+        alpha[i] = s / rmat[i][i];
+    }
+    Some((alpha, kept))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coupling::test_problems::{affine, iterations};
+    use crate::coupling::Acceleration;
+
+    #[test]
+    fn converges_in_at_most_n_plus_one_iterations_on_an_affine_map() {
+        let mut counts = Vec::new();
+        for eig in [vec![-3.0, -1.0, 0.2, 0.5], vec![-10.0, -2.0, 0.9, 0.0, 0.3, -0.5]] {
+            let n = eig.len();
+            let (h, _) = affine(&eig);
+            let mut acc = Acceleration::IqnIls(IqnIls::new(0.1, 0, 1e-12));
+            let x0 = vec![0.0; n];
+            // Iteration k evaluates H at the k-th iterate; n + 1 updates reach the fixed point,
+            // so convergence is seen at evaluation n + 2 at the latest.
+            let k = iterations(&mut acc, &h, &x0, 1e-9, 100).unwrap();
+            assert!(k <= n + 2, "n = {n}: converged at evaluation {k}");
+            counts.push(k);
+        }
+        assert_eq!(counts, vec![6, 8], "pinned evaluation counts");
+    }
+
+    #[test]
+    fn reusing_past_steps_saves_iterations_on_a_slowly_changing_problem() {
+        let (h, _) = affine(&[-3.0, -1.0, 0.2, 0.5]);
+        let count = |reuse: usize| {
+            let mut acc = Acceleration::IqnIls(IqnIls::new(0.1, reuse, 1e-12));
+            let mut total = 0;
+            for step in 0..5 {
+                // Each "time step" starts from a different guess; the map is the same.
+                let x0 = vec![step as f64; 4];
+                total += iterations(&mut acc, &h, &x0, 1e-9, 100).unwrap();
+            }
+            total
+        };
+        let (without, with) = (count(0), count(3));
+        assert!(with < without, "reuse: {with} vs none: {without}");
+    }
+
+    #[test]
+    fn the_filter_drops_dependent_columns() {
+        let a = (vec![1.0, 0.0], vec![0.0, 0.0]);
+        let b = (vec![2.0, 1e-14], vec![0.0, 0.0]);
+        let (alpha, kept) = least_squares(&[&a, &b], &[1.0, 1.0], 1e-10).unwrap();
+        assert_eq!(kept, vec![0]);
+        assert_eq!(alpha, vec![-1.0]);
+    }
+}

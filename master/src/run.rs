@@ -1,0 +1,673 @@
+//! The time loop. Each step: step the components that only feed the coupled group; save the
+//! group's states; predict the interface; subiterate (restore, step the group, residual,
+//! acceleration) until converged; step the components fed by the group; accept.
+//!
+//! Every input is set by one rule: its value at the start of the step, and, when the producing
+//! output already has a value at the end of the step (its producer stepped before, or the
+//! current interface iterate), the derivative that makes the input reach it at the end of the
+//! step (DESIGN.md time convention). Otherwise the input is held.
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use fmi::import::{CallError, FmuState, Slave};
+use serde::{Deserialize, Serialize};
+
+use crate::bind::{Bound, Link, Parameter};
+use crate::checkpoint;
+use crate::coupling::convergence::{measure, Field, FieldResidual};
+use crate::coupling::{aitken::Aitken, constant::Constant, iqn_ils::IqnIls, predictor::Predictor, Acceleration};
+use crate::output::{ComponentTime, CsvFile, Status, Summary};
+use crate::scene::{AccelerationKind, LoadedScene, Mode, OnMaxIterations, Scheme};
+
+pub struct Options {
+    pub out_dir: PathBuf,
+    pub checkpoint_every: Option<u64>,
+    /// Continue from the checkpoint in `out_dir`.
+    pub restart: bool,
+    pub progress: bool,
+}
+
+/// Why a run stopped early.
+#[derive(Debug)]
+pub struct Failure {
+    pub status: Status,
+    pub message: String,
+}
+
+impl Failure {
+    fn error(message: String) -> Self {
+        Failure { status: Status::Error, message }
+    }
+    fn diverged(message: String) -> Self {
+        Failure { status: Status::Diverged, message }
+    }
+}
+
+pub(crate) struct Component {
+    pub name: String,
+    pub slave: Slave,
+    can_interpolate: bool,
+    pub time: Duration,
+    saved: Option<FmuState>,
+    pub checkpoint: Option<FmuState>,
+}
+
+/// A connection with its values, consumer side (factor applied).
+pub(crate) struct LinkState {
+    pub link: Link,
+    pub at_tc: Vec<f64>,
+    pub at_end: Option<Vec<f64>>,
+    buf: Vec<f64>,
+}
+
+/// What a checkpoint holds of the master, next to each component's serialized FMU state.
+#[derive(Serialize, Deserialize)]
+pub(crate) struct MasterState {
+    pub step: u64,
+    pub links_at_tc: Vec<Vec<f64>>,
+    pub predictor: Predictor,
+    pub acceleration: Acceleration,
+    pub iterations_total: u64,
+    pub unconverged_steps: u64,
+    pub series_len: u64,
+    pub coupling_len: u64,
+}
+
+/// Where in the run a call failed, for messages.
+#[derive(Clone, Copy)]
+struct At {
+    step: u64,
+    t: f64,
+    iteration: usize,
+}
+
+impl std::fmt::Display for At {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "step {} (t = {}), iteration {}", self.step, self.t, self.iteration)
+    }
+}
+
+fn call_failed(c: &str, at: At, e: CallError) -> Failure {
+    Failure::error(format!("component '{c}' failed at {at}: {e}"))
+}
+
+impl Component {
+    fn timed<T>(&mut self, f: impl FnOnce(&mut Slave) -> Result<T, CallError>) -> Result<T, CallError> {
+        let start = Instant::now();
+        let r = f(&mut self.slave);
+        self.time += start.elapsed();
+        r
+    }
+}
+
+pub(crate) struct Runner {
+    pub components: Vec<Component>,
+    pub links: Vec<LinkState>,
+    outputs: Vec<crate::bind::Port>,
+    pre: Vec<usize>,
+    group: Vec<usize>,
+    post: Vec<usize>,
+    /// Links that carry the interface unknown, and their fields.
+    interface: Vec<usize>,
+    fields: Vec<Field>,
+    scheme: Scheme,
+    mode: Mode,
+    max_iterations: usize,
+    on_max: OnMaxIterations,
+    divergence: f64,
+    pub predictor: Predictor,
+    pub acceleration: Acceleration,
+    start: f64,
+    h: f64,
+    pub steps: u64,
+}
+
+impl Runner {
+    /// Instantiate and initialize every component.
+    pub fn new(loaded: &LoadedScene, bound: Bound) -> Result<Runner, Failure> {
+        let scene = &loaded.scene;
+        let (start, stop, h) = (scene.time.start, *scene.time.stop.get_ref(), *scene.time.step.get_ref());
+        let steps = ((stop - start) / h).round() as u64;
+        let in_group = |i: usize| bound.group.contains(&i);
+
+        // Components fed (transitively) by the group are stepped after it; the others before.
+        let n = bound.components.len();
+        let mut after = vec![false; n];
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for l in &bound.links {
+                let (f, t) = (l.from.component, l.to.component);
+                if !in_group(t) && !after[t] && (in_group(f) || after[f]) {
+                    after[t] = true;
+                    changed = true;
+                }
+            }
+        }
+        let order = |set: Vec<usize>| topological(&set, &bound.links);
+        let pre = order((0..n).filter(|&i| !in_group(i) && !after[i]).collect());
+        let post = order((0..n).filter(|&i| after[i]).collect());
+        let group = bound.group.clone();
+
+        let position = |c: usize| group.iter().position(|&g| g == c);
+        let interface: Vec<usize> = bound
+            .links
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| match (position(l.from.component), position(l.to.component)) {
+                (Some(pf), Some(pt)) => scene.coupling.mode == Mode::Parallel || pf >= pt,
+                _ => false,
+            })
+            .map(|(i, _)| i)
+            .collect();
+        let mut fields = Vec::new();
+        let mut offset = 0;
+        for &i in &interface {
+            let l = &bound.links[i];
+            let len = l.from.vrs.len();
+            let spec = scene
+                .coupling
+                .convergence
+                .iter()
+                .find(|c| c.field.get_ref() == &l.from.name || c.field.get_ref() == &l.to.name)
+                .or_else(|| scene.coupling.convergence.iter().find(|c| c.field.get_ref() == "*"));
+            let (relative, absolute) = match spec {
+                Some(s) => (s.relative, s.absolute),
+                None => (Some(1e-6), None),
+            };
+            fields.push(Field { name: l.from.name.clone(), range: offset..offset + len, relative, absolute });
+            offset += len;
+        }
+        for c in &scene.coupling.convergence {
+            let name = c.field.get_ref();
+            if name != "*" && !fields.iter().any(|f| &f.name == name || bound.links.iter().any(|l| &l.to.name == name && f.name == l.from.name)) {
+                let known: Vec<&str> = fields.iter().map(|f| f.name.as_str()).collect();
+                return Err(Failure::error(loaded
+                    .error(&c.field.span(), format!("coupling.convergence names field '{name}', which is not an interface field of the group (fields: {})", if known.is_empty() { "none".into() } else { known.join(", ") }))
+                    .to_string()));
+            }
+        }
+
+        let c = &scene.coupling;
+        let acceleration = match c.acceleration {
+            AccelerationKind::Constant => Acceleration::Constant(Constant { omega: c.omega }),
+            AccelerationKind::Aitken => Acceleration::Aitken(Aitken::new(c.omega)),
+            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter)),
+        };
+
+        let mut components = Vec::new();
+        for bc in &bound.components {
+            let slave = bc.fmu.instantiate(&bc.name, false, false).map_err(|e| Failure::error(format!("component '{}': {e}", bc.name)))?;
+            let mut comp = Component { name: bc.name.clone(), slave, can_interpolate: bc.can_interpolate_inputs(), time: Duration::ZERO, saved: None, checkpoint: None };
+            let at = At { step: 0, t: start, iteration: 0 };
+            comp.timed(|s| {
+                s.setup_experiment(start, Some(stop))?;
+                s.enter_initialization_mode()?;
+                for p in &bc.parameters {
+                    match p {
+                        Parameter::Real(vr, x) => s.set_real(&[*vr], &[*x])?,
+                        Parameter::Integer(vr, x) => s.set_integer(&[*vr], &[*x])?,
+                        Parameter::Boolean(vr, x) => s.set_boolean(&[*vr], &[*x])?,
+                        Parameter::String(vr, x) => s.set_string(&[*vr], &[x.as_str()])?,
+                    };
+                }
+                Ok(())
+            })
+            .map_err(|e| call_failed(&bc.name, at, e))?;
+            components.push(comp);
+        }
+        let links = bound
+            .links
+            .into_iter()
+            .map(|link| {
+                let len = link.from.vrs.len();
+                LinkState { at_tc: vec![0.0; len], at_end: None, buf: vec![0.0; len], link }
+            })
+            .collect();
+        let mut runner = Runner {
+            components,
+            links,
+            outputs: bound.outputs,
+            pre,
+            group,
+            post,
+            interface,
+            fields,
+            scheme: c.scheme,
+            mode: c.mode,
+            max_iterations: if c.scheme == Scheme::Explicit { 1 } else { c.max_iterations.max(1) },
+            on_max: c.on_max_iterations,
+            divergence: c.divergence,
+            predictor: Predictor::new(*c.predictor.get_ref() as usize),
+            acceleration,
+            start,
+            h,
+            steps,
+        };
+        runner.initialize()?;
+        Ok(runner)
+    }
+
+    /// Exit initialization in schedule order, each component with the outputs of those before.
+    fn initialize(&mut self) -> Result<(), Failure> {
+        let order: Vec<usize> = self.pre.iter().chain(&self.group).chain(&self.post).copied().collect();
+        let mut ready = vec![false; self.components.len()];
+        let at = At { step: 0, t: self.start, iteration: 0 };
+        for &c in &order {
+            for l in self.links.iter().filter(|l| l.link.to.component == c && ready[l.link.from.component]) {
+                let comp = &mut self.components[c];
+                comp.timed(|s| s.set_real(&l.link.to.vrs, &l.at_tc).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+            }
+            let comp = &mut self.components[c];
+            comp.timed(|s| s.exit_initialization_mode().map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+            ready[c] = true;
+            self.read_outputs(c, at, false)?;
+        }
+        for l in 0..self.links.len() {
+            self.read_link(l, at, false)?;
+        }
+        Ok(())
+    }
+
+    fn read_link(&mut self, l: usize, at: At, end: bool) -> Result<(), Failure> {
+        let ls = &mut self.links[l];
+        let comp = &mut self.components[ls.link.from.component];
+        comp.timed(|s| s.get_real(&ls.link.from.vrs, &mut ls.buf).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+        if let Some(k) = ls.buf.iter().position(|v| !v.is_finite()) {
+            return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} at {at}", ls.link.from.name, k + 1, comp.name, ls.buf[k])));
+        }
+        let factor = ls.link.factor;
+        let target = if end { ls.at_end.get_or_insert_with(|| vec![0.0; ls.buf.len()]) } else { &mut ls.at_tc };
+        for (t, b) in target.iter_mut().zip(&ls.buf) {
+            *t = factor * b;
+        }
+        Ok(())
+    }
+
+    /// Read every link fed by component `c` (at the end of the step if `end`).
+    fn read_outputs(&mut self, c: usize, at: At, end: bool) -> Result<(), Failure> {
+        for l in 0..self.links.len() {
+            if self.links[l].link.from.component == c {
+                self.read_link(l, at, end)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn set_inputs(&mut self, c: usize, at: At) -> Result<(), Failure> {
+        let h = self.h;
+        for ls in self.links.iter_mut().filter(|l| l.link.to.component == c) {
+            let comp = &mut self.components[c];
+            let vrs = &ls.link.to.vrs;
+            comp.timed(|s| s.set_real(vrs, &ls.at_tc).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+            if comp.can_interpolate {
+                match &ls.at_end {
+                    Some(end) => {
+                        for ((d, e), a) in ls.buf.iter_mut().zip(end).zip(&ls.at_tc) {
+                            *d = (e - a) / h;
+                        }
+                    }
+                    None => ls.buf.iter_mut().for_each(|d| *d = 0.0),
+                }
+                comp.timed(|s| s.set_input_derivatives(vrs, &ls.buf).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn step_component(&mut self, c: usize, at: At) -> Result<(), Failure> {
+        self.set_inputs(c, at)?;
+        let (t, h) = (at.t, self.h);
+        let comp = &mut self.components[c];
+        comp.timed(|s| s.do_step(t, h).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+        self.read_outputs(c, at, true)
+    }
+
+    fn interface_values(&self, out: &mut Vec<f64>, end: bool) {
+        out.clear();
+        for &l in &self.interface {
+            let ls = &self.links[l];
+            out.extend_from_slice(if end { ls.at_end.as_ref().expect("stepped") } else { &ls.at_tc });
+        }
+    }
+
+    fn set_interface(&mut self, x: &[f64]) {
+        let mut offset = 0;
+        for &l in &self.interface {
+            let ls = &mut self.links[l];
+            let n = ls.at_tc.len();
+            ls.at_end = Some(x[offset..offset + n].to_vec());
+            offset += n;
+        }
+    }
+
+    /// One pass over the group with the interface iterate `x` already in place.
+    fn step_group(&mut self, at: At) -> Result<(), Failure> {
+        match self.mode {
+            Mode::Serial => {
+                for i in 0..self.group.len() {
+                    self.step_component(self.group[i], at)?;
+                }
+            }
+            Mode::Parallel => {
+                for i in 0..self.group.len() {
+                    self.set_inputs(self.group[i], at)?;
+                }
+                let (t, h) = (at.t, self.h);
+                let group = self.group.clone();
+                let mut members: Vec<&mut Component> = self.components.iter_mut().enumerate().filter(|(i, _)| group.contains(i)).map(|(_, c)| c).collect();
+                let results: Vec<Result<(), Failure>> = std::thread::scope(|scope| {
+                    let handles: Vec<_> = members
+                        .iter_mut()
+                        .map(|comp| scope.spawn(move || comp.timed(|s| s.do_step(t, h).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))))
+                        .collect();
+                    handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(Failure::error("a component thread panicked".into())))).collect()
+                });
+                results.into_iter().collect::<Result<Vec<()>, Failure>>()?;
+                for i in 0..self.group.len() {
+                    self.read_outputs(self.group[i], at, true)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Advance one step; returns the iterations used and the final residuals.
+    pub fn step(&mut self, k: u64) -> Result<(usize, Vec<FieldResidual>, bool), Failure> {
+        let t = self.start + k as f64 * self.h;
+        let mut at = At { step: k, t, iteration: 1 };
+        for i in 0..self.pre.len() {
+            self.step_component(self.pre[i], at)?;
+        }
+        let mut residuals = Vec::new();
+        let mut iterations = 0;
+        let mut converged_all = true;
+        if !self.group.is_empty() {
+            let implicit = self.scheme == Scheme::Implicit;
+            if implicit {
+                for i in 0..self.group.len() {
+                    let c = self.group[i];
+                    let comp = &mut self.components[c];
+                    let result = match comp.saved.take() {
+                        None => comp.timed(|s| s.get_state()),
+                        Some(mut st) => comp.timed(|s| s.update_state(&mut st).map(|_| st)),
+                    };
+                    comp.saved = Some(result.map_err(|e| call_failed(&comp.name, at, e))?);
+                }
+            }
+            self.acceleration.start_step();
+            let mut x = Vec::new();
+            self.interface_values(&mut x, false);
+            self.predictor.predict(&mut x);
+            let (mut x_tilde, mut next) = (Vec::with_capacity(x.len()), vec![0.0; x.len()]);
+            let mut history: Vec<f64> = Vec::new();
+            loop {
+                iterations += 1;
+                at.iteration = iterations;
+                if iterations > 1 {
+                    for i in 0..self.group.len() {
+                        let comp = &mut self.components[self.group[i]];
+                        let st = comp.saved.as_ref().expect("saved above");
+                        comp.slave.set_state(st).map_err(|e| call_failed(&comp.name, at, e))?;
+                    }
+                }
+                self.set_interface(&x);
+                self.step_group(at)?;
+                self.interface_values(&mut x_tilde, true);
+                let (converged, r) = measure(&self.fields, &x, &x_tilde);
+                let total: f64 = r.iter().map(|f| f.absolute * f.absolute).sum::<f64>().sqrt();
+                history.push(total);
+                residuals = r;
+                if !total.is_finite() {
+                    return Err(Failure::diverged(format!("the interface residual became {total} at {at}{}", describe(&history))));
+                }
+                if !implicit || converged {
+                    converged_all = converged;
+                    break;
+                }
+                if iterations >= 3 && total > self.divergence * history[0] {
+                    return Err(Failure::diverged(format!(
+                        "the coupling diverges at {at}: the residual grew by more than {:e} times{}",
+                        self.divergence,
+                        describe(&history)
+                    )));
+                }
+                if iterations >= self.max_iterations {
+                    if self.on_max == OnMaxIterations::Error {
+                        return Err(Failure::diverged(format!(
+                            "not converged in {} iterations at step {k} (t = {t}){}; raise coupling.max_iterations, relax the tolerances, or set coupling.on_max_iterations = \"accept\"",
+                            self.max_iterations,
+                            describe(&history)
+                        )));
+                    }
+                    converged_all = false;
+                    break;
+                }
+                self.acceleration.next(&x, &x_tilde, &mut next);
+                x.copy_from_slice(&next);
+            }
+            self.acceleration.end_step();
+            self.predictor.accept(&x_tilde);
+        }
+        for i in 0..self.post.len() {
+            self.step_component(self.post[i], at)?;
+        }
+        for ls in &mut self.links {
+            if let Some(end) = ls.at_end.take() {
+                ls.at_tc = end;
+            }
+        }
+        Ok((iterations, residuals, converged_all))
+    }
+
+    pub fn output_header(&self) -> Vec<String> {
+        let mut h = vec!["time".to_string()];
+        for p in &self.outputs {
+            if p.vrs.len() == 1 {
+                h.push(p.name.clone());
+            } else {
+                h.extend((1..=p.vrs.len()).map(|i| format!("{}[{i}]", p.name)));
+            }
+        }
+        h
+    }
+
+    pub fn coupling_header(&self) -> Vec<String> {
+        let mut h = vec!["time".to_string(), "iterations".to_string()];
+        for f in &self.fields {
+            h.push(format!("{}.residual_abs", f.name));
+            h.push(format!("{}.residual_rel", f.name));
+        }
+        h
+    }
+
+    pub fn output_row(&mut self, t: f64, row: &mut Vec<f64>) -> Result<(), Failure> {
+        row.clear();
+        row.push(t);
+        let at = At { step: 0, t, iteration: 0 };
+        for p in &self.outputs {
+            let comp = &mut self.components[p.component];
+            let mut values = vec![0.0; p.vrs.len()];
+            comp.timed(|s| s.get_real(&p.vrs, &mut values).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+            row.extend(values);
+        }
+        Ok(())
+    }
+
+    pub fn time_of_step(&self, k: u64) -> f64 {
+        self.start + k as f64 * self.h
+    }
+
+    pub fn scheme_name(&self) -> String {
+        let acc = match self.acceleration {
+            Acceleration::Constant(ref c) => format!("constant (omega = {})", c.omega),
+            Acceleration::Aitken(_) => "aitken".into(),
+            Acceleration::IqnIls(_) => "iqn-ils".into(),
+        };
+        match (self.scheme, self.group.is_empty()) {
+            (_, true) => "explicit (no coupled group)".into(),
+            (Scheme::Explicit, false) => "explicit staggered".into(),
+            (Scheme::Implicit, false) => format!("implicit {:?}, {acc}", self.mode).to_lowercase(),
+        }
+    }
+}
+
+fn describe(history: &[f64]) -> String {
+    let shown: Vec<String> = history.iter().take(6).map(|r| format!("{r:.3e}")).collect();
+    let more = if history.len() > 6 { format!(" ... {:.3e}", history[history.len() - 1]) } else { String::new() };
+    format!("; residual per iteration: {}{more}", shown.join(" -> "))
+}
+
+/// Order components so that producers come before consumers where the links allow; cycles
+/// keep the scene's order (their backward links are held over the step).
+fn topological(set: &[usize], links: &[Link]) -> Vec<usize> {
+    let mut order = Vec::new();
+    let mut remaining: Vec<usize> = set.to_vec();
+    while !remaining.is_empty() {
+        let pick = remaining
+            .iter()
+            .position(|&c| !links.iter().any(|l| l.to.component == c && remaining.contains(&l.from.component) && l.from.component != c))
+            .unwrap_or(0);
+        order.push(remaining.remove(pick));
+    }
+    order
+}
+
+/// Run a bound scene to the end (or to its failure); every output file is flushed either way.
+pub fn run(loaded: &LoadedScene, bound: Bound, opts: &Options) -> Summary {
+    let started = Instant::now();
+    std::fs::create_dir_all(&opts.out_dir).ok();
+    let mut summary = Summary {
+        scene: loaded.name.clone(),
+        status: Status::Ok,
+        message: None,
+        scheme: String::new(),
+        steps: 0,
+        iterations_total: 0,
+        iterations_mean: 0.0,
+        unconverged_steps: 0,
+        wall_time_s: 0.0,
+        time_in_components_s: Vec::new(),
+        time_in_master_s: 0.0,
+        restarted_from_step: None,
+    };
+    let mut runner = match Runner::new(loaded, bound) {
+        Ok(r) => r,
+        Err(f) => {
+            summary.status = f.status;
+            summary.message = Some(f.message);
+            summary.wall_time_s = started.elapsed().as_secs_f64();
+            let _ = summary.write(&opts.out_dir);
+            return summary;
+        }
+    };
+    summary.scheme = runner.scheme_name();
+    let result = time_loop(&mut runner, loaded, opts, &mut summary);
+    if let Err(f) = result {
+        summary.status = f.status;
+        summary.message = Some(f.message);
+    }
+    summary.iterations_mean = if summary.steps > 0 { summary.iterations_total as f64 / summary.steps as f64 } else { 0.0 };
+    summary.wall_time_s = started.elapsed().as_secs_f64();
+    let in_components: f64 = runner.components.iter().map(|c| c.time.as_secs_f64()).sum();
+    summary.time_in_components_s = runner.components.iter().map(|c| ComponentTime { name: c.name.clone(), seconds: c.time.as_secs_f64() }).collect();
+    summary.time_in_master_s = (summary.wall_time_s - in_components).max(0.0);
+    let _ = summary.write(&opts.out_dir);
+    summary
+}
+
+fn io_failure(path: &Path, e: std::io::Error) -> Failure {
+    Failure::error(format!("cannot write {}: {e}", path.display()))
+}
+
+fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, summary: &mut Summary) -> Result<(), Failure> {
+    let dir = &opts.out_dir;
+    let (series_path, coupling_path) = (dir.join("series.csv"), dir.join("coupling.csv"));
+    let every = loaded.scene.output.every as u64;
+    let mut first_step = 0;
+    let (mut series, mut coupling) = if opts.restart {
+        let state = checkpoint::restore(runner, dir)?;
+        first_step = state.step;
+        summary.restarted_from_step = Some(state.step);
+        summary.iterations_total = state.iterations_total;
+        summary.unconverged_steps = state.unconverged_steps;
+        summary.steps = state.step;
+        (
+            CsvFile::resume(&series_path, state.series_len).map_err(|e| io_failure(&series_path, e))?,
+            CsvFile::resume(&coupling_path, state.coupling_len).map_err(|e| io_failure(&coupling_path, e))?,
+        )
+    } else {
+        std::fs::write(dir.join("scene.toml"), &loaded.text).map_err(|e| io_failure(dir, e))?;
+        let mut series = CsvFile::create(&series_path, &runner.output_header()).map_err(|e| io_failure(&series_path, e))?;
+        let mut row = Vec::new();
+        runner.output_row(runner.time_of_step(0), &mut row)?;
+        series.row(row.iter().copied()).map_err(|e| io_failure(&series_path, e))?;
+        (series, CsvFile::create(&coupling_path, &runner.coupling_header()).map_err(|e| io_failure(&coupling_path, e))?)
+    };
+    let bar = if opts.progress { indicatif::ProgressBar::new(runner.steps) } else { indicatif::ProgressBar::hidden() };
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {elapsed} (eta {eta}) {msg}").expect("valid template"));
+    bar.set_position(first_step);
+    let mut row = Vec::new();
+    let mut outcome = Ok(());
+    for k in first_step..runner.steps {
+        match runner.step(k) {
+            Ok((iterations, residuals, converged)) => {
+                summary.steps = k + 1;
+                summary.iterations_total += iterations as u64;
+                if !converged && runner.scheme == Scheme::Implicit {
+                    summary.unconverged_steps += 1;
+                }
+                let t = runner.time_of_step(k + 1);
+                let mut line = vec![t, iterations as f64];
+                line.extend(residuals.iter().flat_map(|r| [r.absolute, r.relative]));
+                if let Err(e) = coupling.row(line) {
+                    outcome = Err(io_failure(coupling.path(), e));
+                    break;
+                }
+                if (k + 1) % every == 0 || k + 1 == runner.steps {
+                    if let Err(f) = runner.output_row(t, &mut row) {
+                        outcome = Err(f);
+                        break;
+                    }
+                    if let Err(e) = series.row(row.iter().copied()) {
+                        outcome = Err(io_failure(series.path(), e));
+                        break;
+                    }
+                }
+                if let Some(n) = opts.checkpoint_every {
+                    if n > 0 && (k + 1) % n == 0 && k + 1 < runner.steps {
+                        let flushed = series.flush().and_then(|_| coupling.flush());
+                        if let Err(e) = flushed {
+                            outcome = Err(io_failure(dir, e));
+                            break;
+                        }
+                        let state = MasterState {
+                            step: k + 1,
+                            links_at_tc: runner.links.iter().map(|l| l.at_tc.clone()).collect(),
+                            predictor: runner.predictor.clone(),
+                            acceleration: runner.acceleration.clone(),
+                            iterations_total: summary.iterations_total,
+                            unconverged_steps: summary.unconverged_steps,
+                            series_len: series.len,
+                            coupling_len: coupling.len,
+                        };
+                        if let Err(f) = checkpoint::save(runner, dir, &state) {
+                            outcome = Err(f);
+                            break;
+                        }
+                    }
+                }
+                bar.inc(1);
+            }
+            Err(f) => {
+                outcome = Err(f);
+                break;
+            }
+        }
+    }
+    bar.finish_and_clear();
+    series.flush().map_err(|e| io_failure(series.path(), e))?;
+    coupling.flush().map_err(|e| io_failure(coupling.path(), e))?;
+    outcome
+}

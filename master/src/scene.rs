@@ -1,0 +1,362 @@
+//! Scene files (`scenes/*.toml`): what to couple and how. Every error names the line, the
+//! name that is wrong and what would be valid.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use toml::Spanned;
+
+/// An error in a scene, with the line it is on when known.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneError {
+    pub file: PathBuf,
+    pub line: Option<usize>,
+    pub message: String,
+}
+
+impl std::fmt::Display for SceneError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.line {
+            Some(l) => write!(f, "{}:{l}: {}", self.file.display(), self.message),
+            None => write!(f, "{}: {}", self.file.display(), self.message),
+        }
+    }
+}
+impl std::error::Error for SceneError {}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    #[serde(default)]
+    pub scene: Meta,
+    pub time: TimeGrid,
+    pub components: BTreeMap<Spanned<String>, ComponentSpec>,
+    #[serde(default)]
+    pub connections: Vec<ConnectionSpec>,
+    #[serde(default)]
+    pub coupling: CouplingSpec,
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Meta {
+    pub name: Option<String>,
+    #[serde(default)]
+    pub description: String,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeGrid {
+    #[serde(default)]
+    pub start: f64,
+    pub stop: Spanned<f64>,
+    pub step: Spanned<f64>,
+}
+
+/// A component: one of the project's (`fmu = "rcr"`, packaged into target/fmu) or any `.fmu`
+/// file (`path = "..."`, relative to the scene file).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComponentSpec {
+    pub fmu: Option<Spanned<String>>,
+    pub path: Option<Spanned<String>>,
+    #[serde(default)]
+    pub parameters: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConnectionSpec {
+    /// `component.variable` of an output.
+    pub from: Spanned<String>,
+    /// `component.variable` of an input.
+    pub to: Spanned<String>,
+    /// The input receives `factor` times the output (for a fixed flow split).
+    #[serde(default = "one")]
+    pub factor: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Scheme {
+    /// One pass per step in group order, no subiterations: the baseline that fails under added mass.
+    Explicit,
+    /// Subiterations with rollback until the interface converges.
+    Implicit,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// Gauss–Seidel: the group's components one after the other, each with the latest outputs.
+    Serial,
+    /// Jacobi: all of the group's components at once, each on its own thread.
+    Parallel,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AccelerationKind {
+    Constant,
+    Aitken,
+    IqnIls,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OnMaxIterations {
+    /// Stop the run with an error.
+    Error,
+    /// Accept the step with a warning and go on.
+    Accept,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingSpec {
+    #[serde(default = "explicit")]
+    pub scheme: Scheme,
+    #[serde(default = "serial")]
+    pub mode: Mode,
+    /// The strongly coupled components, in serial order.
+    #[serde(default)]
+    pub group: Vec<Spanned<String>>,
+    #[serde(default = "constant")]
+    pub acceleration: AccelerationKind,
+    /// Constant relaxation factor; the first relaxation of Aitken and IQN-ILS.
+    #[serde(default = "half")]
+    pub omega: f64,
+    #[serde(default = "fifty")]
+    pub max_iterations: usize,
+    #[serde(default = "error")]
+    pub on_max_iterations: OnMaxIterations,
+    /// Order of the extrapolation that predicts the interface at the end of a step (0 to 2).
+    #[serde(default = "order_zero")]
+    pub predictor: Spanned<u8>,
+    /// IQN-ILS: how many past time steps' columns are reused.
+    #[serde(default)]
+    pub reuse: usize,
+    /// IQN-ILS: QR filter; a column whose new direction is below `filter` times its norm is dropped.
+    #[serde(default = "filter")]
+    pub filter: f64,
+    /// A residual this many times the first of the step means divergence.
+    #[serde(default = "divergence")]
+    pub divergence: f64,
+    #[serde(default)]
+    pub convergence: Vec<ConvergenceSpec>,
+}
+
+fn explicit() -> Scheme {
+    Scheme::Explicit
+}
+fn serial() -> Mode {
+    Mode::Serial
+}
+fn constant() -> AccelerationKind {
+    AccelerationKind::Constant
+}
+fn half() -> f64 {
+    0.5
+}
+fn fifty() -> usize {
+    50
+}
+fn error() -> OnMaxIterations {
+    OnMaxIterations::Error
+}
+fn order_zero() -> Spanned<u8> {
+    Spanned::new(0..0, 0)
+}
+fn filter() -> f64 {
+    1e-10
+}
+fn divergence() -> f64 {
+    1e6
+}
+
+impl Default for CouplingSpec {
+    fn default() -> Self {
+        toml::from_str("").expect("every coupling field has a default")
+    }
+}
+
+/// A convergence measure on one interface field (`*`: every field without its own).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConvergenceSpec {
+    #[serde(default = "all_fields")]
+    pub field: Spanned<String>,
+    /// Converged when ‖r‖ ≤ relative ‖x̃‖ ...
+    pub relative: Option<f64>,
+    /// ... or when ‖r‖ ≤ absolute.
+    pub absolute: Option<f64>,
+}
+
+fn all_fields() -> Spanned<String> {
+    Spanned::new(0..0, "*".to_string())
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// `component.variable` names; a vector gives one column per element.
+    #[serde(default)]
+    pub variables: Vec<Spanned<String>>,
+    /// Write every N-th step.
+    #[serde(default = "one_step")]
+    pub every: usize,
+}
+
+fn one_step() -> usize {
+    1
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec { variables: Vec::new(), every: 1 }
+    }
+}
+
+/// A scene read from its file, with the overrides applied, and the text it was read from.
+pub struct LoadedScene {
+    pub scene: Scene,
+    pub path: PathBuf,
+    /// The scene after `--set`, as written into the run directory.
+    pub text: String,
+    pub name: String,
+}
+
+impl LoadedScene {
+    /// The 1-based line of a byte offset in the scene text.
+    pub fn line_of(&self, span: &std::ops::Range<usize>) -> Option<usize> {
+        (span.end > 0).then(|| self.text[..span.start.min(self.text.len())].matches('\n').count() + 1)
+    }
+
+    pub fn error(&self, span: &std::ops::Range<usize>, message: String) -> SceneError {
+        SceneError { file: self.path.clone(), line: self.line_of(span), message }
+    }
+
+    /// The folder relative paths in the scene start from.
+    pub fn dir(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new("."))
+    }
+}
+
+/// Apply `key=value` overrides (dotted paths into tables) to the scene text.
+/// Formatting is kept, so the lines of everything not overridden stay where they were.
+pub fn apply_overrides(text: &str, overrides: &[String], path: &Path) -> Result<String, SceneError> {
+    let err = |message: String| SceneError { file: path.to_path_buf(), line: None, message };
+    if overrides.is_empty() {
+        return Ok(text.to_string());
+    }
+    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| err(format!("not valid TOML: {e}")))?;
+    for o in overrides {
+        let (key, raw) = o.split_once('=').ok_or_else(|| err(format!("--set '{o}': expected key=value, for example coupling.acceleration=aitken")))?;
+        // A TOML value if it parses as one (number, boolean, quoted string, array), else a bare string.
+        let value: toml_edit::Value = raw.trim().parse().unwrap_or_else(|_| toml_edit::Value::from(raw.trim()));
+        let parts: Vec<&str> = key.trim().split('.').collect();
+        let mut item = doc.as_item_mut();
+        for (i, part) in parts.iter().enumerate() {
+            let last = i + 1 == parts.len();
+            if part.parse::<usize>().is_ok() {
+                return Err(err(format!("--set '{o}': entries of arrays (such as connections) cannot be overridden; edit the scene file")));
+            }
+            let table = item.as_table_like_mut().ok_or_else(|| err(format!("--set '{o}': '{}' is not a table", parts[..i].join("."))))?;
+            if last {
+                table.insert(part, toml_edit::Item::Value(value.clone()));
+                break;
+            }
+            if table.get(part).is_none() {
+                table.insert(part, toml_edit::Item::Table(toml_edit::Table::new()));
+            }
+            item = table.get_mut(part).expect("just ensured");
+        }
+    }
+    Ok(doc.to_string())
+}
+
+/// Read a scene file, apply overrides, and parse it.
+pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene, SceneError> {
+    let original = std::fs::read_to_string(path)
+        .map_err(|e| SceneError { file: path.to_path_buf(), line: None, message: format!("cannot read the scene: {e}") })?;
+    let text = apply_overrides(&original, overrides, path)?;
+    let scene: Scene = toml::from_str(&text).map_err(|e| {
+        let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        SceneError { file: path.to_path_buf(), line, message: e.message().trim().to_string() }
+    })?;
+    let name = scene
+        .scene
+        .name
+        .clone()
+        .unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into()));
+    Ok(LoadedScene { scene, path: path.to_path_buf(), text, name })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+[time]
+stop = 1.0
+step = 0.01
+
+[components.a]
+fmu = "rcr"
+"#;
+
+    fn parse(text: &str) -> Result<Scene, SceneError> {
+        let dir = std::env::temp_dir().join(format!("scene-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join(format!("s{}.toml", text.len()));
+        std::fs::write(&p, text).unwrap();
+        load(&p, &[]).map(|l| l.scene)
+    }
+
+    #[test]
+    fn defaults_fill_what_is_not_given() {
+        let s = parse(MINIMAL).unwrap();
+        assert_eq!(s.coupling.scheme, Scheme::Explicit);
+        assert_eq!(s.coupling.omega, 0.5);
+        assert_eq!(s.output.every, 1);
+    }
+
+    #[test]
+    fn a_misspelt_field_names_its_line_and_the_valid_fields() {
+        let e = parse(&format!("{MINIMAL}\n[coupling]\naccelaration = \"aitken\"\n")).unwrap_err();
+        assert_eq!(e.line, Some(10), "{e}");
+        assert!(e.message.contains("accelaration") && e.message.contains("acceleration"), "{e}");
+    }
+
+    #[test]
+    fn an_unknown_scheme_lists_the_valid_ones() {
+        let e = parse(&format!("{MINIMAL}\n[coupling]\nacceleration = \"broyden\"\n")).unwrap_err();
+        assert_eq!(e.line, Some(10));
+        assert!(e.message.contains("iqn-ils"), "{e}");
+    }
+
+    #[test]
+    fn overrides_keep_lines_and_parse_values() {
+        let text = apply_overrides(MINIMAL, &["time.step=1e-4".into(), "coupling.acceleration=aitken".into()], Path::new("x")).unwrap();
+        let s: Scene = toml::from_str(&text).unwrap();
+        assert_eq!(*s.time.step.get_ref(), 1e-4);
+        assert_eq!(s.coupling.acceleration, AccelerationKind::Aitken);
+        assert_eq!(text.lines().position(|l| l.starts_with("step")), MINIMAL.lines().position(|l| l.starts_with("step")));
+        let e = apply_overrides(MINIMAL, &["time".into()], Path::new("x")).unwrap_err();
+        assert!(e.message.contains("expected key=value"));
+    }
+
+    #[test]
+    fn malformed_toml_names_the_line() {
+        let e = parse("[time]\nstop = 1.0\nstep = \n").unwrap_err();
+        assert_eq!(e.line, Some(3), "{e}");
+    }
+}

@@ -1,0 +1,2 @@
+//! The affine test FMU binary.
+fmi::export_fmu!(tests::affine::Affine);
