@@ -1,6 +1,7 @@
 """Shared fixtures: the packaged FMUs of target/fmu (built by `cargo xtask fmu`)."""
 
 import math
+import os
 from pathlib import Path
 
 import pytest
@@ -8,6 +9,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmu"
 COMPONENTS = ["rcr", "resistance", "rc", "wk4", "inflow", "pressure-pulse", "heart-motion"]
+# The master binary; `cargo xtask test` builds it and says where.
+MASTER = os.environ.get("FSI_MASTER", str(ROOT / "target" / "release" / "master"))
 
 
 def fmu_path(name: str) -> str:

@@ -31,8 +31,14 @@ enum Task {
     },
     /// Create or update the Python virtual environment (.venv) the Python tests use.
     Venv,
-    /// The main job for now: package the FMUs and drive the rcr outlet with the inflow
-    /// waveform through the master (arguments after `--` go to `master demo`).
+    /// Package the FMUs, then run a scene through the master:
+    /// cargo xtask run scenes/<name>.toml [--out DIR] [--set key=value ...]
+    Run {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, required = true)]
+        args: Vec<String>,
+    },
+    /// Package the FMUs and drive the rcr outlet with the inflow waveform through the master
+    /// (arguments go to `master demo`).
     Demo {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
@@ -50,6 +56,10 @@ fn main() -> Result<()> {
         Task::Bless => package::bless(),
         Task::Test { no_python } => test::run_all(!no_python),
         Task::Venv => test::venv().map(|_| ()),
+        Task::Run { args } => {
+            package::package_all()?;
+            run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "run"]).args(args))
+        }
         Task::Demo { args } => {
             package::package_all()?;
             run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "demo"]).args(args))

@@ -22,8 +22,11 @@ pub fn run_all(python: bool) -> Result<()> {
     package::package_all()?;
     run(Command::new(env!("CARGO")).args(["test", "--workspace"]))?;
     if python {
+        // The Python tests drive the master binary too.
+        run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
         let py = venv()?;
-        run(Command::new(py).args(["-m", "pytest", "-q", "tests/python"]))?;
+        let master = crate::target_dir().join("release/master");
+        run(Command::new(py).args(["-m", "pytest", "-q", "tests/python"]).env("FSI_MASTER", master))?;
     }
     Ok(())
 }
