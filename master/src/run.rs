@@ -482,14 +482,18 @@ impl Runner {
         h
     }
 
-    pub fn output_row(&mut self, t: f64, row: &mut Vec<f64>) -> Result<(), Failure> {
+    /// The output columns after `step` steps (at time t).
+    pub fn output_row(&mut self, step: u64, t: f64, row: &mut Vec<f64>) -> Result<(), Failure> {
         row.clear();
         row.push(t);
-        let at = At { step: 0, t, iteration: 0 };
+        let at = At { step, t, iteration: 0 };
         for p in &self.outputs {
             let comp = &mut self.components[p.component];
             let mut values = vec![0.0; p.vrs.len()];
             comp.timed(|s| s.get_real(&p.vrs, &mut values).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+            if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+                return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} after step {} (t = {t})", p.name, k + 1, comp.name, values[k], at.step)));
+            }
             row.extend(values);
         }
         Ok(())
@@ -601,7 +605,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, summary:
         std::fs::write(dir.join("scene.toml"), &loaded.text).map_err(|e| io_failure(dir, e))?;
         let mut series = CsvFile::create(&series_path, &runner.output_header()).map_err(|e| io_failure(&series_path, e))?;
         let mut row = Vec::new();
-        runner.output_row(runner.time_of_step(0), &mut row)?;
+        runner.output_row(0, runner.time_of_step(0), &mut row)?;
         series.row(row.iter().copied()).map_err(|e| io_failure(&series_path, e))?;
         (series, CsvFile::create(&coupling_path, &runner.coupling_header()).map_err(|e| io_failure(&coupling_path, e))?)
     };
@@ -626,7 +630,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, summary:
                     break;
                 }
                 if (k + 1) % every == 0 || k + 1 == runner.steps {
-                    if let Err(f) = runner.output_row(t, &mut row) {
+                    if let Err(f) = runner.output_row(k, t, &mut row) {
                         outcome = Err(f);
                         break;
                     }

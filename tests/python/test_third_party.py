@@ -77,3 +77,14 @@ def test_its_printf_style_error_message_reaches_the_user(third_party_fmu, tmp_pa
     assert p.returncode == 1
     assert "R = -5 is negative; a resistance must be >= 0 (instance outlet4)" in p.stderr, p.stderr
     assert '"status": "error"' in (out / "summary.json").read_text()
+
+
+def test_a_nan_output_stops_the_run_with_the_component_step_and_time(third_party_fmu, tmp_path):
+    # The C FMU does not check its parameters: R = nan makes its pressure NaN.
+    p, out = master_run(scene_with_outlet4(third_party_fmu, "{ R = nan }"), tmp_path, "nan")
+    assert p.returncode == 3, p.stderr
+    assert "output 'outlet4.pressure' element 1 of component 'outlet4' is NaN" in p.stderr, p.stderr
+    summary = (out / "summary.json").read_text()
+    assert '"status": "diverged"' in summary
+    # Everything up to the failure is on disk: the header and the initial row.
+    assert len((out / "series.csv").read_text().splitlines()) >= 1

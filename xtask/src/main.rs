@@ -31,6 +31,8 @@ enum Task {
     },
     /// Create or update the Python virtual environment (.venv) the Python tests use.
     Venv,
+    /// Benchmarks: the master against a Python master loop over fmpy (docs/master.md).
+    Bench,
     /// Package the FMUs, then run a scene through the master:
     /// cargo xtask run scenes/<name>.toml [--out DIR] [--set key=value ...]
     Run {
@@ -56,6 +58,12 @@ fn main() -> Result<()> {
         Task::Bless => package::bless(),
         Task::Test { no_python } => test::run_all(!no_python),
         Task::Venv => test::venv().map(|_| ()),
+        Task::Bench => {
+            package::package_all()?;
+            run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
+            let py = test::venv()?;
+            run(Command::new(py).arg("tests/python/bench_master_overhead.py").env("FSI_MASTER", target_dir().join("release/master")))
+        }
         Task::Run { args } => {
             package::package_all()?;
             run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "run"]).args(args))
