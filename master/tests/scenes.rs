@@ -52,6 +52,7 @@ fn windkessel_0d_matches_the_closed_form_periodic_state() {
             worst = worst.max((r[col] - exact).abs());
             scale = scale.max(exact.abs());
         }
+        eprintln!("outlet{}: max relative error over the last cycle {:.2e}", i + 1, worst / scale);
         assert!(worst / scale < 1e-4, "outlet{}: relative error {}", i + 1, worst / scale);
     }
     let s = summary(&dir);
