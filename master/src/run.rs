@@ -572,6 +572,10 @@ pub fn run(loaded: &LoadedScene, bound: Bound, opts: &Options) -> Summary {
         summary.status = f.status;
         summary.message = Some(f.message);
     }
+    // The standard's order: terminate every instance before it is freed.
+    for c in &mut runner.components {
+        let _ = c.slave.terminate();
+    }
     summary.iterations_mean = if summary.steps > 0 { summary.iterations_total as f64 / summary.steps as f64 } else { 0.0 };
     summary.wall_time_s = started.elapsed().as_secs_f64();
     let in_components: f64 = runner.components.iter().map(|c| c.time.as_secs_f64()).sum();
