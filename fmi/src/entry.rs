@@ -13,7 +13,7 @@
 use std::ffi::{CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use model_description::table::{RealVar, Value};
+use model_description::table::RealVar;
 use model_description::{BaseType, Causality, Variability, LOG_CATEGORIES};
 
 use crate::ffi::*;
@@ -644,22 +644,17 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, tc: f64, h: f64, _no_set_prior
         }
         let model = inst.model.as_mut().ok_or_else(|| Failure::error("the model is not initialized"))?;
         model.do_step(&inst.vars, &mut inst.io, Step { tc, h })?;
-        for v in &inst.table.variables {
-            if v.causality == Causality::Output {
-                if let Value::Real { .. } = v.value {
-                    let x = inst.io.reals[v.vr as usize];
-                    if !x.is_finite() {
-                        return Err(Failure::error(format!("output '{}' became {x} in the step from t = {tc} to {}", v.name, tc + h)));
-                    }
-                }
+        for &vr in &inst.real_outputs {
+            let x = inst.io.reals[vr as usize];
+            if !x.is_finite() {
+                let name = &inst.table.get(BaseType::Real, vr).expect("declared").name;
+                return Err(Failure::error(format!("output '{name}' became {x} in the step from t = {tc} to {}", tc + h)));
             }
         }
         // Inputs now hold their value at the new communication point.
-        for v in &inst.table.variables {
-            if v.causality == Causality::Input && v.value.base_type() == BaseType::Real {
-                let k = v.vr as usize;
-                inst.io.reals[k] += h * inst.io.real_slopes[k];
-            }
+        for &vr in &inst.real_inputs {
+            let k = vr as usize;
+            inst.io.reals[k] += h * inst.io.real_slopes[k];
         }
         inst.time = tc + h;
         inst.dirty = false;

@@ -86,6 +86,9 @@ pub struct Instance<M: Model> {
     pub(crate) dirty: bool,
     /// Strings handed out by fmi2GetString stay valid until the next call.
     pub(crate) string_out: Vec<CString>,
+    /// Value references of the Real inputs and outputs, for the per-step work.
+    pub(crate) real_inputs: Vec<u32>,
+    pub(crate) real_outputs: Vec<u32>,
 }
 
 // SAFETY: the environment pointer belongs to the master and is only passed back to its own
@@ -99,6 +102,10 @@ impl<M: Model> Instance<M> {
         let vars = M::declare(&mut table);
         let guid = model_description::build::guid(&M::info(), &table);
         let io = Io::from_table(&table);
+        let real_of = |c: Causality| -> Vec<u32> {
+            table.variables.iter().filter(|v| v.causality == c && v.value.base_type() == BaseType::Real).map(|v| v.vr).collect()
+        };
+        let (real_inputs, real_outputs) = (real_of(Causality::Input), real_of(Causality::Output));
         // Warnings and errors are reported unless the master switches them off; the debug
         // categories only when logging is on.
         let log_enabled = [true, true, true, logging_on, logging_on];
@@ -120,6 +127,8 @@ impl<M: Model> Instance<M> {
             model: None,
             dirty: true,
             string_out: Vec::new(),
+            real_inputs,
+            real_outputs,
         }
     }
 

@@ -2,6 +2,7 @@
 //! references, and check connections (causality, size, unit), parameters, the coupled group
 //! and the outputs. Each error names the line, the wrong name and what would be valid.
 
+use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -90,14 +91,15 @@ fn names(vars: &[&ScalarVariable]) -> String {
 }
 
 /// A variable by name: a scalar, or the vector `name[1]`, `name[2]`, ...
-fn resolve_variable<'a>(md: &'a ModelDescription, name: &str) -> Vec<&'a ScalarVariable> {
-    if let Some((_, v)) = md.variable(name) {
-        return vec![v];
+fn resolve_variable<'a>(md: &'a ModelDescription, index: &HashMap<&str, usize>, name: &str) -> Vec<&'a ScalarVariable> {
+    let vars = &md.model_variables.variables;
+    if let Some(&i) = index.get(name) {
+        return vec![&vars[i]];
     }
     let mut out = Vec::new();
-    for i in 1.. {
-        match md.variable(&format!("{name}[{i}]")) {
-            Some((_, v)) => out.push(v),
+    for k in 1.. {
+        match index.get(format!("{name}[{k}]").as_str()) {
+            Some(&i) => out.push(&vars[i]),
             None => break,
         }
     }
@@ -148,6 +150,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         components.push(BoundComponent { name: name.get_ref().clone(), fmu, parameters });
     }
     let component_names = || components.iter().map(|c| c.name.clone()).collect::<Vec<_>>().join(", ");
+    let indices: Vec<HashMap<&str, usize>> = components.iter().map(|c| c.fmu.model_description.name_index()).collect();
 
     let port = |text: &Spanned<String>, want: Causality| -> Result<Port, SceneError> {
         let span = text.span();
@@ -161,7 +164,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
             .ok_or_else(|| err(&span, format!("unknown component '{cname}' in '{}' (components: {})", text.get_ref(), component_names())))?;
         let md = &components[ci].fmu.model_description;
         let of_kind: Vec<&ScalarVariable> = md.model_variables.variables.iter().filter(|v| v.causality() == want).collect();
-        let vars = resolve_variable(md, vname);
+        let vars = resolve_variable(md, &indices[ci], vname);
         if vars.is_empty() {
             return Err(err(&span, format!("component '{cname}' has no variable '{vname}' ({:?} variables: {})", want, names(&of_kind))));
         }

@@ -50,7 +50,7 @@ pub(crate) fn restore(runner: &mut Runner, dir: &Path) -> Result<MasterState, Fa
     }
     for (l, v) in runner.links.iter_mut().zip(&state.links_at_tc) {
         l.at_tc = v.clone();
-        l.at_end = None;
+        l.has_end = false;
     }
     runner.predictor = state.predictor.clone();
     runner.acceleration = state.acceleration.clone();

@@ -57,7 +57,9 @@ pub(crate) struct Component {
 pub(crate) struct LinkState {
     pub link: Link,
     pub at_tc: Vec<f64>,
-    pub at_end: Option<Vec<f64>>,
+    /// The value at the end of the step, when `has_end` (kept allocated between steps).
+    pub at_end: Vec<f64>,
+    pub has_end: bool,
     buf: Vec<f64>,
 }
 
@@ -193,7 +195,7 @@ impl Runner {
         let acceleration = match c.acceleration {
             AccelerationKind::Constant => Acceleration::Constant(Constant { omega: c.omega }),
             AccelerationKind::Aitken => Acceleration::Aitken(Aitken::new(c.omega)),
-            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter)),
+            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter).with_fields(fields.iter().map(|f| f.range.clone()).collect())),
         };
 
         let mut components = Vec::new();
@@ -222,7 +224,7 @@ impl Runner {
             .into_iter()
             .map(|link| {
                 let len = link.from.vrs.len();
-                LinkState { at_tc: vec![0.0; len], at_end: None, buf: vec![0.0; len], link }
+                LinkState { at_tc: vec![0.0; len], at_end: vec![0.0; len], has_end: false, buf: vec![0.0; len], link }
             })
             .collect();
         let mut runner = Runner {
@@ -278,7 +280,12 @@ impl Runner {
             return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} at {at}", ls.link.from.name, k + 1, comp.name, ls.buf[k])));
         }
         let factor = ls.link.factor;
-        let target = if end { ls.at_end.get_or_insert_with(|| vec![0.0; ls.buf.len()]) } else { &mut ls.at_tc };
+        let target = if end {
+            ls.has_end = true;
+            &mut ls.at_end
+        } else {
+            &mut ls.at_tc
+        };
         for (t, b) in target.iter_mut().zip(&ls.buf) {
             *t = factor * b;
         }
@@ -302,13 +309,12 @@ impl Runner {
             let vrs = &ls.link.to.vrs;
             comp.timed(|s| s.set_real(vrs, &ls.at_tc).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
             if comp.can_interpolate {
-                match &ls.at_end {
-                    Some(end) => {
-                        for ((d, e), a) in ls.buf.iter_mut().zip(end).zip(&ls.at_tc) {
-                            *d = (e - a) / h;
-                        }
+                if ls.has_end {
+                    for ((d, e), a) in ls.buf.iter_mut().zip(&ls.at_end).zip(&ls.at_tc) {
+                        *d = (e - a) / h;
                     }
-                    None => ls.buf.iter_mut().for_each(|d| *d = 0.0),
+                } else {
+                    ls.buf.iter_mut().for_each(|d| *d = 0.0);
                 }
                 comp.timed(|s| s.set_input_derivatives(vrs, &ls.buf).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
             }
@@ -328,7 +334,7 @@ impl Runner {
         out.clear();
         for &l in &self.interface {
             let ls = &self.links[l];
-            out.extend_from_slice(if end { ls.at_end.as_ref().expect("stepped") } else { &ls.at_tc });
+            out.extend_from_slice(if end { &ls.at_end } else { &ls.at_tc });
         }
     }
 
@@ -337,7 +343,8 @@ impl Runner {
         for &l in &self.interface {
             let ls = &mut self.links[l];
             let n = ls.at_tc.len();
-            ls.at_end = Some(x[offset..offset + n].to_vec());
+            ls.at_end.copy_from_slice(&x[offset..offset + n]);
+            ls.has_end = true;
             offset += n;
         }
     }
@@ -454,8 +461,9 @@ impl Runner {
             self.step_component(self.post[i], at)?;
         }
         for ls in &mut self.links {
-            if let Some(end) = ls.at_end.take() {
-                ls.at_tc = end;
+            if ls.has_end {
+                std::mem::swap(&mut ls.at_tc, &mut ls.at_end);
+                ls.has_end = false;
             }
         }
         Ok((iterations, residuals, converged_all))

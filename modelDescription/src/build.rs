@@ -103,7 +103,7 @@ pub fn build(info: &ModelInfo, table: &VariableTable) -> Result<ModelDescription
     }
     unit_names.sort();
 
-    let index_of = |name: &str| table.variables.iter().position(|w| w.name == name).map(|i| i as u32 + 1);
+    let index_of = |name: &str| table.index_of(name).map(|i| i as u32 + 1);
     let mut outputs = Vec::new();
     let mut initial_unknowns = Vec::new();
     for (i, v) in table.variables.iter().enumerate() {

@@ -400,6 +400,11 @@ impl ModelDescription {
         format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{body}\n")
     }
 
+    /// Variables by name (value: 0-based position), for many look-ups.
+    pub fn name_index(&self) -> std::collections::HashMap<&str, usize> {
+        self.model_variables.variables.iter().enumerate().map(|(i, v)| (v.name.as_str(), i)).collect()
+    }
+
     /// The variable of a given name, with its 1-based index in ModelVariables.
     pub fn variable(&self, name: &str) -> Option<(usize, &ScalarVariable)> {
         self.model_variables

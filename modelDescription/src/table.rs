@@ -6,6 +6,8 @@
 //! elements of a vector (`name[1]`, `name[2]`, ...) have contiguous value references and one
 //! `fmi2GetReal` moves a whole interface field.
 
+use std::collections::HashMap;
+
 use crate::schema::{BaseType, Causality, Initial, Variability};
 
 /// The valid range of a parameter. `min`/`max` are written into the modelDescription
@@ -118,6 +120,10 @@ pub struct StringVar(pub u32);
 pub struct VariableTable {
     pub variables: Vec<Variable>,
     next_vr: [u32; 4],
+    /// Index into `variables` by name, and by value reference per base type: look-ups stay
+    /// O(1) for tables of tens of thousands of interface variables.
+    by_name: HashMap<String, usize>,
+    by_vr: [Vec<usize>; 4],
 }
 
 fn type_slot(t: BaseType) -> usize {
@@ -136,14 +142,13 @@ impl VariableTable {
 
     /// Add a variable; its value reference is the next free one of its base type.
     fn push(&mut self, mut v: Variable) -> u32 {
-        assert!(
-            !self.variables.iter().any(|w| w.name == v.name),
-            "variable '{}' declared twice",
-            v.name
-        );
+        let index = self.variables.len();
+        let previous = self.by_name.insert(v.name.clone(), index);
+        assert!(previous.is_none(), "variable '{}' declared twice", v.name);
         let slot = type_slot(v.value.base_type());
         v.vr = self.next_vr[slot];
         self.next_vr[slot] += 1;
+        self.by_vr[slot].push(index);
         let vr = v.vr;
         self.variables.push(v);
         vr
@@ -156,11 +161,16 @@ impl VariableTable {
 
     /// The variable of a base type with a given value reference.
     pub fn get(&self, t: BaseType, vr: u32) -> Option<&Variable> {
-        self.variables.iter().find(|v| v.vr == vr && v.value.base_type() == t)
+        self.by_vr[type_slot(t)].get(vr as usize).map(|&i| &self.variables[i])
+    }
+
+    /// Position of a variable in declaration order (0-based).
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.by_name.get(name).copied()
     }
 
     pub fn by_name(&self, name: &str) -> Option<&Variable> {
-        self.variables.iter().find(|v| v.name == name)
+        self.by_name.get(name).map(|&i| &self.variables[i])
     }
 
     fn real(

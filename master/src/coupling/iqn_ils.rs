@@ -6,6 +6,10 @@
 //! first iteration of a step without any column is a constant relaxation. For an affine H
 //! of dimension n the method is equivalent to GMRES and converges in at most n + 1 iterations.
 //!
+//! Fields of different magnitude (an area near 1 cm², a pressure near 10⁴ dyn/cm²) are weighed
+//! alike: the least-squares rows of each field are scaled by 1/‖H(x)‖ of that field at the
+//! first iteration of the step.
+//!
 //! QR filter: the columns are orthogonalized newest first (modified Gram–Schmidt); a column
 //! whose new direction is shorter than `filter` times its length is nearly dependent on newer
 //! ones and is dropped.
@@ -29,16 +33,35 @@ pub struct IqnIls {
     previous: Option<(Vec<f64>, Vec<f64>)>,
     /// Columns kept after filtering in the last update (for diagnostics).
     pub last_rank: usize,
+    /// Interface fields (ranges of the vector) and this step's row weights.
+    fields: Vec<std::ops::Range<usize>>,
+    weights: Vec<f64>,
 }
 
 impl IqnIls {
     pub fn new(initial_omega: f64, reuse: usize, filter: f64) -> Self {
-        IqnIls { initial_omega, reuse, filter, columns: Vec::new(), past: VecDeque::new(), previous: None, last_rank: 0 }
+        IqnIls { initial_omega, reuse, filter, columns: Vec::new(), past: VecDeque::new(), previous: None, last_rank: 0, fields: Vec::new(), weights: Vec::new() }
+    }
+
+    /// The interface fields, each scaled on its own in the least-squares problem.
+    pub fn with_fields(mut self, fields: Vec<std::ops::Range<usize>>) -> Self {
+        self.fields = fields;
+        self
+    }
+
+    fn compute_weights(&mut self, x_tilde: &[f64]) {
+        self.weights = vec![1.0; x_tilde.len()];
+        for f in &self.fields {
+            let n = norm(&x_tilde[f.clone()]);
+            let w = if n > 0.0 { 1.0 / n } else { 1.0 };
+            self.weights[f.clone()].iter_mut().for_each(|x| *x = w);
+        }
     }
 
     pub fn start_step(&mut self) {
         self.columns.clear();
         self.previous = None;
+        self.weights.clear();
     }
 
     pub fn end_step(&mut self) {
@@ -52,6 +75,9 @@ impl IqnIls {
 
     pub fn next(&mut self, x: &[f64], x_tilde: &[f64], out: &mut [f64]) {
         let r: Vec<f64> = x_tilde.iter().zip(x).map(|(a, b)| a - b).collect();
+        if self.weights.len() != x.len() {
+            self.compute_weights(x_tilde);
+        }
         if let Some((r_prev, xt_prev)) = &self.previous {
             let dr: Vec<f64> = r.iter().zip(r_prev).map(|(a, b)| a - b).collect();
             let dxt: Vec<f64> = x_tilde.iter().zip(xt_prev).map(|(a, b)| a - b).collect();
@@ -60,7 +86,7 @@ impl IqnIls {
         self.previous = Some((r.clone(), x_tilde.to_vec()));
 
         let all: Vec<&(Vec<f64>, Vec<f64>)> = self.columns.iter().chain(self.past.iter().flatten()).collect();
-        match least_squares(&all, &r, self.filter) {
+        match least_squares(&all, &r, &self.weights, self.filter) {
             Some((alpha, kept)) => {
                 self.last_rank = kept.len();
                 out.copy_from_slice(x_tilde);
@@ -80,18 +106,19 @@ impl IqnIls {
     }
 }
 
-/// α = argmin ‖V α + r‖ over the columns that pass the filter; returns α and the indices of
-/// the columns kept, or None when no column is left.
-fn least_squares(columns: &[&(Vec<f64>, Vec<f64>)], r: &[f64], filter: f64) -> Option<(Vec<f64>, Vec<usize>)> {
+/// α = argmin ‖D (V α + r)‖ (D = diag(weights)) over the columns that pass the filter;
+/// returns α and the indices of the columns kept, or None when no column is left.
+fn least_squares(columns: &[&(Vec<f64>, Vec<f64>)], r: &[f64], weights: &[f64], filter: f64) -> Option<(Vec<f64>, Vec<usize>)> {
+    let r: Vec<f64> = r.iter().zip(weights).map(|(a, w)| a * w).collect();
     let mut q: Vec<Vec<f64>> = Vec::new();
     let mut rmat: Vec<Vec<f64>> = Vec::new(); // rmat[j][i]: R entry (i, j), i ≤ j
     let mut kept = Vec::new();
     for (k, (v, _)) in columns.iter().enumerate() {
-        let length = norm(v);
+        let mut w: Vec<f64> = v.iter().zip(weights).map(|(a, d)| a * d).collect();
+        let length = norm(&w);
         if length == 0.0 {
             continue;
         }
-        let mut w = v.clone();
         let mut coeffs = Vec::with_capacity(q.len() + 1);
         for qi in &q {
             let c = dot(qi, &w);
@@ -117,7 +144,7 @@ fn least_squares(columns: &[&(Vec<f64>, Vec<f64>)], r: &[f64], filter: f64) -> O
     }
     // R α = −Qᵀ r, back substitution.
     let n = kept.len();
-    let b: Vec<f64> = q.iter().map(|qi| -dot(qi, r)).collect();
+    let b: Vec<f64> = q.iter().map(|qi| -dot(qi, &r)).collect();
     let mut alpha = vec![0.0; n];
     for i in (0..n).rev() {
         let mut s = b[i];
@@ -170,10 +197,26 @@ mod tests {
     }
 
     #[test]
+    fn field_scaling_makes_the_iterations_independent_of_units() {
+        // The same problem with the last two unknowns in units 10⁴ times smaller.
+        let (h, _) = affine(&[-3.0, -1.0, 0.2, 0.5]);
+        let scale = [1.0, 1.0, 1e4, 1e4];
+        let scaled = |x: &[f64]| {
+            let unscaled: Vec<f64> = x.iter().zip(&scale).map(|(a, s)| a / s).collect();
+            h(&unscaled).iter().zip(&scale).map(|(a, s)| a * s).collect::<Vec<f64>>()
+        };
+        let x0 = vec![0.0; 4];
+        let fields = vec![0..2, 2..4];
+        let plain = iterations(&mut Acceleration::IqnIls(IqnIls::new(0.1, 0, 1e-12).with_fields(fields.clone())), &h, &x0, 1e-9, 100).unwrap();
+        let in_units = iterations(&mut Acceleration::IqnIls(IqnIls::new(0.1, 0, 1e-12).with_fields(fields)), &scaled, &x0, 1e-9, 100).unwrap();
+        assert!(in_units <= plain + 1, "{in_units} iterations with mixed units vs {plain}");
+    }
+
+    #[test]
     fn the_filter_drops_dependent_columns() {
         let a = (vec![1.0, 0.0], vec![0.0, 0.0]);
         let b = (vec![2.0, 1e-14], vec![0.0, 0.0]);
-        let (alpha, kept) = least_squares(&[&a, &b], &[1.0, 1.0], 1e-10).unwrap();
+        let (alpha, kept) = least_squares(&[&a, &b], &[1.0, 1.0], &[1.0, 1.0], 1e-10).unwrap();
         assert_eq!(kept, vec![0]);
         assert_eq!(alpha, vec![-1.0]);
     }
