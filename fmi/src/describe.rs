@@ -15,8 +15,9 @@ pub struct Component {
     /// Folder the `.fmu`'s resources come from, and the files of it to ship.
     pub resources_dir: &'static str,
     pub resources: &'static [&'static str],
-    pub model_description: fn() -> Result<ModelDescription, BuildError>,
-    pub documentation: fn() -> String,
+    /// From the text of the component's config.toml (empty: its default).
+    pub model_description: fn(&str) -> Result<ModelDescription, String>,
+    pub documentation: fn(&str) -> Result<String, String>,
 }
 
 /// A [`Component`] entry for a model type.
@@ -35,14 +36,16 @@ macro_rules! component {
 }
 
 /// The variable table of a model, as its binary builds it at instantiation.
-pub fn table<M: Model>() -> VariableTable {
+pub fn table<M: Model>(config: &M::Config) -> VariableTable {
     let mut t = VariableTable::new();
-    M::declare(&mut t);
+    M::declare(&mut t, config);
     t
 }
 
-pub fn model_description<M: Model>() -> Result<ModelDescription, BuildError> {
-    build(&M::info(), &table::<M>())
+/// The modelDescription of a model packaged with the config text `config`.
+pub fn model_description<M: Model>(config: &str) -> Result<ModelDescription, String> {
+    let config: M::Config = crate::model::parse_config(config)?;
+    build(&M::info(), &table::<M>(&config)).map_err(|e: BuildError| e.to_string())
 }
 
 fn escape(s: &str) -> String {
@@ -51,10 +54,11 @@ fn escape(s: &str) -> String {
 
 /// `documentation/index.html`: the model's own text, then every variable with its unit,
 /// default and valid range.
-pub fn documentation_html<M: Model>() -> String {
+pub fn documentation_html<M: Model>(config: &str) -> Result<String, String> {
+    let config: M::Config = crate::model::parse_config(config)?;
     let info = M::info();
     let mut rows = String::new();
-    for v in &table::<M>().variables {
+    for v in &table::<M>(&config).variables {
         let (unit, start, range) = match &v.value {
             Value::Real { start, unit, range } => (
                 unit.clone().unwrap_or_default(),
@@ -79,7 +83,7 @@ pub fn documentation_html<M: Model>() -> String {
             escape(&v.description)
         ));
     }
-    format!(
+    Ok(format!(
         r#"<!DOCTYPE html>
 <html lang="en">
 <head><meta charset="utf-8"><title>{name}</title>
@@ -109,5 +113,5 @@ and serialization of its state.</p>
         name = escape(&info.model_name),
         description = escape(&info.description),
         body = M::documentation(),
-    )
+    ))
 }

@@ -160,7 +160,10 @@ pub unsafe fn instantiate<M: Model>(
             },
         };
         let ctx = Context { instance_name: name.clone(), resources };
-        let inst = Instance::<M>::new(cname.clone(), callbacks.logger, callbacks.componentEnvironment, logging_on != fmi2False, ctx);
+        let inst = match Instance::<M>::new(cname.clone(), callbacks.logger, callbacks.componentEnvironment, logging_on != fmi2False, ctx) {
+            Ok(inst) => inst,
+            Err(e) => return fail(e),
+        };
         // SAFETY: FMI contract for C strings.
         let given = unsafe { text(guid) }.unwrap_or_default();
         if given != inst.guid {

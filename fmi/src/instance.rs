@@ -97,9 +97,15 @@ pub struct Instance<M: Model> {
 unsafe impl<M: Model> Send for Instance<M> {}
 
 impl<M: Model> Instance<M> {
-    pub(crate) fn new(name: CString, logger: fmi2CallbackLogger, environment: fmi2ComponentEnvironment, logging_on: bool, ctx: Context) -> Self {
+    /// A new instance; fails when the packaged config cannot be read.
+    pub(crate) fn new(name: CString, logger: fmi2CallbackLogger, environment: fmi2ComponentEnvironment, logging_on: bool, ctx: Context) -> Result<Self, String> {
+        let config_text = match ctx.resources.as_ref().map(|d| d.join(crate::model::CONFIG_FILE)) {
+            Some(path) if path.is_file() => std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?,
+            _ => String::new(),
+        };
+        let config: M::Config = crate::model::parse_config(&config_text)?;
         let mut table = VariableTable::new();
-        let vars = M::declare(&mut table);
+        let vars = M::declare(&mut table, &config);
         let guid = model_description::build::guid(&M::info(), &table);
         let io = Io::from_table(&table);
         let real_of = |c: Causality| -> Vec<u32> {
@@ -109,7 +115,7 @@ impl<M: Model> Instance<M> {
         // Warnings and errors are reported unless the master switches them off; the debug
         // categories only when logging is on.
         let log_enabled = [true, true, true, logging_on, logging_on];
-        Instance {
+        Ok(Instance {
             magic: MAGIC,
             name,
             logger,
@@ -129,7 +135,7 @@ impl<M: Model> Instance<M> {
             string_out: Vec::new(),
             real_inputs,
             real_outputs,
-        }
+        })
     }
 
     pub fn log(&self, category: Category, message: &str) {

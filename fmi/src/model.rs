@@ -136,6 +136,23 @@ impl Context {
     }
 }
 
+/// The config of a component that is packaged the same way for every scene. Unknown keys in a
+/// config.toml are refused.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoConfig {}
+
+/// Name of the config file in a packaged FMU's resources folder.
+pub const CONFIG_FILE: &str = "config.toml";
+
+/// Parse a component's config (empty text: the default).
+pub fn parse_config<C: Default + DeserializeOwned>(text: &str) -> Result<C, String> {
+    if text.trim().is_empty() {
+        return Ok(C::default());
+    }
+    toml::from_str(text).map_err(|e| format!("{CONFIG_FILE}: {}", e.to_string().trim()))
+}
+
 /// One communication step: from `tc` to `tc + h`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
@@ -146,7 +163,10 @@ pub struct Step {
 /// A component's model. The physics lives in a plain Rust type that knows nothing of FMI; the
 /// implementation of this trait is the thin adapter between it and the variable table.
 pub trait Model: Sized + Send + 'static {
-    /// Handles to the variables the adapter reads and writes.
+    /// How the component was packaged for a scene (mesh size, probe positions), read from
+    /// `resources/config.toml` at instantiation; `NoConfig` for components that have none.
+    type Config: Default + DeserializeOwned + Clone + Send + 'static;
+    /// Handles to the variables the adapter reads and writes (and what it keeps of the config).
     type Vars: Clone + Send + 'static;
     /// What an FMU state holds of the model (the part that changes in time).
     type State: Clone + Serialize + DeserializeOwned + Send + 'static;
@@ -155,8 +175,8 @@ pub trait Model: Sized + Send + 'static {
     /// An HTML fragment for `documentation/index.html`: what the model is and its equations.
     /// The glue appends the variable table.
     fn documentation() -> &'static str;
-    /// Declare every variable, once.
-    fn declare(table: &mut VariableTable) -> Self::Vars;
+    /// Declare every variable, once; the table may depend on the config (one variable per node).
+    fn declare(table: &mut VariableTable, config: &Self::Config) -> Self::Vars;
     /// Check the parameters and build the model at `start_time` (called at
     /// `fmi2ExitInitializationMode`, and when outputs are read during initialization). The glue
     /// has already checked each parameter against its declared range.

@@ -35,6 +35,7 @@ impl Affine {
 }
 
 impl Model for Affine {
+    type Config = fmi::NoConfig;
     type Vars = Vars;
     type State = f64;
 
@@ -54,7 +55,7 @@ impl Model for Affine {
          <code>ds/dt = u<sub>1</sub></code>, A a 4&times;4 matrix given row by row.</p>"
     }
 
-    fn declare(t: &mut VariableTable) -> Vars {
+    fn declare(t: &mut VariableTable, _: &fmi::NoConfig) -> Vars {
         let u = (0..N).map(|i| t.input(&format!("u[{}]", i + 1), "", 0.0, "input")).collect::<Vec<_>>();
         let y = t.output_vec("y", N, "", Feedthrough::On((1..=N).map(|i| format!("u[{i}]")).collect()), "output");
         let mut identity = vec![0.0; N * N];

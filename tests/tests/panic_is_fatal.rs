@@ -14,6 +14,7 @@ use fmi::{Context, Io, Model, ModelError, Step};
 struct Fragile;
 
 impl Model for Fragile {
+    type Config = fmi::NoConfig;
     type Vars = (RealVar, RealVar);
     type State = ();
     fn info() -> ModelInfo {
@@ -29,7 +30,7 @@ impl Model for Fragile {
     fn documentation() -> &'static str {
         ""
     }
-    fn declare(t: &mut VariableTable) -> Self::Vars {
+    fn declare(t: &mut VariableTable, _: &fmi::NoConfig) -> Self::Vars {
         (t.input("flow", "cm3/s", 0.0, ""), t.output("pressure", "dyn/cm2", Feedthrough::None, ""))
     }
     fn initialize(_: &Self::Vars, _: &Io, _: f64, _: &Context) -> Result<Self, ModelError> {
@@ -62,7 +63,7 @@ extern "C" {
 
 #[test]
 fn a_panic_in_a_model_is_fmi2_fatal_with_a_message() {
-    let guid = CString::new(fmi::describe::model_description::<Fragile>().unwrap().guid).unwrap();
+    let guid = CString::new(fmi::describe::model_description::<Fragile>("").unwrap().guid).unwrap();
     let name = CString::new("fragile").unwrap();
     let sink = LogSink::default();
     let callbacks = callbacks(&sink);

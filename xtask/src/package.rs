@@ -16,7 +16,7 @@ fn reference_path(c: &Component) -> PathBuf {
 }
 
 fn model_description_xml(c: &Component) -> Result<String> {
-    Ok((c.model_description)().map_err(|e| anyhow!("{}: {e}", c.name))?.to_xml())
+    Ok((c.model_description)("").map_err(|e| anyhow!("{}: {e}", c.name))?.to_xml())
 }
 
 /// The project's components, and the test components of `tests/` (packaged alike, so that
@@ -38,16 +38,17 @@ pub fn package_all() -> Result<Vec<PathBuf>> {
     run(&mut cargo)?;
     let out_dir = target_dir().join("fmu");
     fs::create_dir_all(&out_dir)?;
-    components.iter().map(|c| package(c, &out_dir)).collect()
+    components.iter().map(|c| package(c, "", &out_dir.join(format!("{}.fmu", c.name)))).collect()
 }
 
-fn package(c: &Component, out_dir: &Path) -> Result<PathBuf> {
-    let md = (c.model_description)().map_err(|e| anyhow!("{}: {e}", c.name))?;
+/// Write one `.fmu` of component `c` packaged with the config text `config`.
+pub fn package(c: &Component, config: &str, path: &Path) -> Result<PathBuf> {
+    let md = (c.model_description)(config).map_err(|e| anyhow!("{}: {e}", c.name))?;
     let identifier = &md.co_simulation.as_ref().expect("our FMUs are Co-Simulation").model_identifier;
     let library = target_dir().join("release").join(format!("lib{}.so", c.package.replace('-', "_")));
     let binary = fs::read(&library).with_context(|| format!("reading {}", library.display()))?;
 
-    let path = out_dir.join(format!("{}.fmu", c.name));
+    let path = path.to_path_buf();
     let file = fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let deflate = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
@@ -63,9 +64,13 @@ fn package(c: &Component, out_dir: &Path) -> Result<PathBuf> {
         zip.start_file(format!("resources/{r}"), deflate)?;
         zip.write_all(&fs::read(&src).with_context(|| format!("reading {}", src.display()))?)?;
     }
+    if !config.trim().is_empty() {
+        zip.start_file("resources/config.toml", deflate)?;
+        zip.write_all(config.as_bytes())?;
+    }
     zip.add_directory("documentation/", deflate)?;
     zip.start_file("documentation/index.html", deflate)?;
-    zip.write_all((c.documentation)().as_bytes())?;
+    zip.write_all((c.documentation)(config).map_err(|e| anyhow!("{}: {e}", c.name))?.as_bytes())?;
     zip.finish()?;
     Ok(path)
 }

@@ -43,6 +43,7 @@ pub struct OutletFmu<O: Outlet> {
 }
 
 impl<O: Outlet> Model for OutletFmu<O> {
+    type Config = fmi::NoConfig;
     type Vars = OutletVars<O::Params>;
     type State = (O, Option<f64>);
 
@@ -54,7 +55,7 @@ impl<O: Outlet> Model for OutletFmu<O> {
         O::documentation()
     }
 
-    fn declare(t: &mut VariableTable) -> Self::Vars {
+    fn declare(t: &mut VariableTable, _: &fmi::NoConfig) -> Self::Vars {
         let flow = t.input("flow", "cm3/s", 0.0, "Flow entering the outlet (positive leaving the upstream domain)");
         let depends = if O::DIRECT_FEEDTHROUGH { Feedthrough::On(vec!["flow".into()]) } else { Feedthrough::None };
         let pressure = t.output("pressure", "dyn/cm2", depends, "Pressure at the outlet");

@@ -24,6 +24,7 @@ pub struct SourceFmu<S: Source> {
 }
 
 impl<S: Source> Model for SourceFmu<S> {
+    type Config = fmi::NoConfig;
     type Vars = S::Vars;
     type State = f64;
 
@@ -33,7 +34,7 @@ impl<S: Source> Model for SourceFmu<S> {
     fn documentation() -> &'static str {
         S::documentation()
     }
-    fn declare(t: &mut VariableTable) -> S::Vars {
+    fn declare(t: &mut VariableTable, _: &fmi::NoConfig) -> S::Vars {
         S::declare(t)
     }
     fn initialize(vars: &S::Vars, io: &Io, t0: f64, ctx: &Context) -> Result<Self, ModelError> {
