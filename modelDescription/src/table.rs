@@ -217,6 +217,16 @@ impl VariableTable {
         self.real(name, Causality::Input, Variability::Continuous, None, Some(start), unit, Range::ANY, description)
     }
 
+    /// A vector of continuous Real inputs `name[1..=len]`, all starting at `start`.
+    pub fn input_vec(&mut self, name: &str, len: usize, unit: &str, start: f64, description: &str) -> RealVec {
+        let mut first = None;
+        for i in 0..len {
+            let vr = self.input(&format!("{name}[{}]", i + 1), unit, start, description);
+            first.get_or_insert(vr.0);
+        }
+        RealVec { first: first.expect("a vector has at least one element"), len: len as u32 }
+    }
+
     /// A continuous Real output computed by the model; `feedthrough` names the inputs it
     /// depends on directly.
     pub fn output(&mut self, name: &str, unit: &str, feedthrough: Feedthrough, description: &str) -> RealVar {

@@ -56,12 +56,12 @@ impl Model for Affine {
     }
 
     fn declare(t: &mut VariableTable, _: &fmi::NoConfig) -> Vars {
-        let u = (0..N).map(|i| t.input(&format!("u[{}]", i + 1), "", 0.0, "input")).collect::<Vec<_>>();
+        let u = t.input_vec("u", N, "", 0.0, "input");
         let y = t.output_vec("y", N, "", Feedthrough::On((1..=N).map(|i| format!("u[{i}]")).collect()), "output");
         let mut identity = vec![0.0; N * N];
         (0..N).for_each(|i| identity[i * N + i] = 1.0);
         Vars {
-            u: RealVec { first: u[0].0, len: N as u32 },
+            u,
             y,
             a: t.parameter_vec("A", &identity, "", Range::ANY, "matrix, row by row"),
             b: t.parameter_vec("b", &[0.0; N], "", Range::ANY, "offset"),

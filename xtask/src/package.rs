@@ -23,6 +23,7 @@ fn model_description_xml(c: &Component) -> Result<String> {
 /// the master's tests can load them).
 fn all_components() -> Vec<Component> {
     let mut all = lumped_fmu::components();
+    all.extend(solid_fmu::components());
     all.extend(tests::components());
     all
 }

@@ -1,0 +1,2 @@
+//! The ring wall FMU binary.
+fmi::export_fmu!(solid_fmu::fmu::RingFmu);

@@ -1,0 +1,225 @@
+//! The ring wall as an FMU. Its config (resources/config.toml, from the scene) fixes the
+//! axial grid, the support regions and the probes; everything else is a parameter.
+//!
+//! Inputs: `wall.pressure[N]`. Outputs: `wall.area[N]`, `wall.area_rate[N]`,
+//! `probe[k].displacement`.
+
+use fmi::model_description::table::{Feedthrough, Range, RealVar, RealVec, VariableTable};
+use fmi::model_description::ModelInfo;
+use fmi::{Context, Io, Model, ModelError, Step};
+use serde::Deserialize;
+
+use crate::ring::{RingParams, RingState, RingWall, Support};
+
+/// An axial interval with its own tissue support.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Region {
+    pub name: String,
+    /// Interval [from, to] along the tube (cm).
+    pub from: f64,
+    pub to: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawConfig {
+    #[serde(default = "default_nodes")]
+    nodes: usize,
+    #[serde(default = "default_length")]
+    length: f64,
+    #[serde(default)]
+    probes: Vec<f64>,
+    #[serde(default)]
+    regions: Vec<Region>,
+}
+
+fn default_nodes() -> usize {
+    51
+}
+fn default_length() -> f64 {
+    5.0
+}
+
+/// The packaging of a ring wall: `nodes` equally spaced nodes over `length` (cm), probes at
+/// axial positions, and support regions (by default one region, "tube", over the whole length).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(try_from = "RawConfig")]
+pub struct RingConfig {
+    pub nodes: usize,
+    pub length: f64,
+    pub probes: Vec<f64>,
+    pub regions: Vec<Region>,
+}
+
+impl TryFrom<RawConfig> for RingConfig {
+    type Error = String;
+    fn try_from(r: RawConfig) -> Result<Self, String> {
+        if r.nodes < 2 {
+            return Err(format!("nodes = {}: the ring wall needs at least 2 nodes", r.nodes));
+        }
+        if !(r.length > 0.0 && r.length.is_finite()) {
+            return Err(format!("length = {}: must be positive", r.length));
+        }
+        if let Some(z) = r.probes.iter().find(|z| !(0.0..=r.length).contains(*z)) {
+            return Err(format!("probe at z = {z} is outside the tube [0, {}]", r.length));
+        }
+        for g in &r.regions {
+            if !(g.from <= g.to) || g.from < 0.0 || g.to > r.length {
+                return Err(format!("region '{}' = [{}, {}] is not an interval within [0, {}]", g.name, g.from, g.to, r.length));
+            }
+        }
+        let regions = if r.regions.is_empty() { vec![Region { name: "tube".into(), from: 0.0, to: r.length }] } else { r.regions };
+        Ok(RingConfig { nodes: r.nodes, length: r.length, probes: r.probes, regions })
+    }
+}
+
+impl Default for RingConfig {
+    fn default() -> Self {
+        RawConfig { nodes: default_nodes(), length: default_length(), probes: Vec::new(), regions: Vec::new() }.try_into().expect("valid")
+    }
+}
+
+#[derive(Clone)]
+pub struct Vars {
+    config: RingConfig,
+    pressure: RealVec,
+    area: RealVec,
+    area_rate: RealVec,
+    probes: Vec<RealVar>,
+    r0: RealVar,
+    h: RealVar,
+    e: RealVar,
+    nu: RealVar,
+    rho_s: RealVar,
+    g: RealVar,
+    k_end: RealVar,
+    /// (k_s, c_s, p0) per region.
+    support: Vec<(RealVar, RealVar, RealVar)>,
+}
+
+pub struct RingFmu {
+    wall: RingWall,
+    p_start: Vec<f64>,
+    p_end: Vec<f64>,
+}
+
+impl Model for RingFmu {
+    type Config = RingConfig;
+    type Vars = Vars;
+    type State = RingState;
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "solid-ring".into(),
+            model_identifier: "solid_ring".into(),
+            description: "Vessel wall for 1D flow: a generalized string per axial node with regional tissue support".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            provides_directional_derivative: false,
+            default_experiment: Some((0.0, 0.02, 1e-4)),
+        }
+    }
+
+    fn documentation() -> &'static str {
+        "<p>The ring model of the vessel wall (DESIGN.md), one generalized string per axial node:</p>\
+         <p><code>&rho;<sub>s</sub> h &eta;&#776; + c<sub>s</sub> &eta;&#775; + (E h/((1&minus;&nu;<sup>2</sup>) R<sub>0</sub><sup>2</sup>) + k<sub>s</sub>) &eta; &minus; G h &eta;'' = p &minus; p<sub>0</sub></code>,</p>\
+         <p>&eta; the radial displacement, k<sub>s</sub>, c<sub>s</sub>, p<sub>0</sub> the external tissue support of the region the node is in \
+         (seed, equation (9)), and Robin ends <code>G h &part;&eta;/&part;n + k<sub>end</sub> &eta; = 0</code> (k<sub>end</sub> = 0: free ends; no clamping). \
+         Linear finite elements with lumped mass along the axis; the mid-point rule in time (second order, energy-conserving without damping), \
+         with the pressure averaged over the step; the step matrix is factorized once per step size.</p>\
+         <p>Without support and tension the wave speed of the coupled tube is <code>c = &radic;(E h/(2 &rho; R<sub>0</sub> (1&minus;&nu;<sup>2</sup>)))</code>. \
+         The lumen area is <code>A = &pi;(R<sub>0</sub> + &eta;)<sup>2</sup></code>, its rate <code>2&pi;(R<sub>0</sub> + &eta;) &eta;&#775;</code>. \
+         The config (<code>resources/config.toml</code>) sets <code>nodes</code>, <code>length</code>, <code>probes</code> (axial positions) and \
+         <code>regions</code> (name, from, to); each region has parameters <code>region[k].k_s</code>, <code>.c_s</code>, <code>.p0</code>.</p>"
+    }
+
+    fn declare(t: &mut VariableTable, config: &RingConfig) -> Vars {
+        let n = config.nodes;
+        let pressure = t.input_vec("wall.pressure", n, "dyn/cm2", 0.0, "Blood pressure on the wall at each node");
+        let area = t.output_vec("wall.area", n, "cm2", Feedthrough::None, "Lumen area at each node");
+        let area_rate = t.output_vec("wall.area_rate", n, "cm2/s", Feedthrough::None, "Rate of the lumen area at each node");
+        let probes = (0..config.probes.len())
+            .map(|k| t.output(&format!("probe[{}].displacement", k + 1), "cm", Feedthrough::None, "Radial displacement at the probe's axial position"))
+            .collect();
+        let d = RingParams::default();
+        let r0 = t.parameter("R0", "cm", d.r0, Range::POSITIVE, "Reference radius");
+        let h = t.parameter("h", "cm", d.h, Range::POSITIVE, "Wall thickness");
+        let e = t.parameter("E", "dyn/cm2", d.e, Range::POSITIVE, "Young's modulus");
+        let nu = t.parameter("nu", "", d.nu, Range { min: 0.0, max: 0.5, min_exclusive: false }, "Poisson's ratio (below 0.5)");
+        let rho_s = t.parameter("rho_s", "g/cm3", d.rho_s, Range::POSITIVE, "Wall density");
+        let g = t.parameter("G", "dyn/cm2", d.g, Range::NON_NEGATIVE, "Shear modulus of the string term (default E/(2(1+nu)) for the default E and nu)");
+        let k_end = t.parameter("k_end", "dyn/cm2", d.k_end, Range::NON_NEGATIVE, "Robin stiffness at both ends (0: free ends)");
+        let support = config
+            .regions
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let name = |q: &str| format!("region[{}].{q}", k + 1);
+                (
+                    t.parameter(&name("k_s"), "dyn/cm3", 0.0, Range::NON_NEGATIVE, &format!("Tissue spring of region '{}'", r.name)),
+                    t.parameter(&name("c_s"), "dyn.s/cm3", 0.0, Range::NON_NEGATIVE, &format!("Tissue dashpot of region '{}'", r.name)),
+                    t.parameter(&name("p0"), "dyn/cm2", 0.0, Range::ANY, &format!("External pressure of region '{}'", r.name)),
+                )
+            })
+            .collect();
+        Vars { config: config.clone(), pressure, area, area_rate, probes, r0, h, e, nu, rho_s, g, k_end, support }
+    }
+
+    fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
+        let c = &v.config;
+        let params = RingParams {
+            r0: io.get(v.r0),
+            h: io.get(v.h),
+            e: io.get(v.e),
+            nu: io.get(v.nu),
+            rho_s: io.get(v.rho_s),
+            g: io.get(v.g),
+            k_end: io.get(v.k_end),
+        };
+        if params.nu >= 0.5 {
+            return Err(ModelError::Parameter { name: "nu".into(), value: params.nu.to_string(), expected: "must be below 0.5".into() });
+        }
+        let n = c.nodes;
+        let dz = c.length / (n - 1) as f64;
+        let mut support = Support { k_s: vec![0.0; n], c_s: vec![0.0; n], p0: vec![0.0; n] };
+        for (region, &(k_s, c_s, p0)) in c.regions.iter().zip(&v.support) {
+            for i in 0..n {
+                let z = i as f64 * dz;
+                if region.from - 1e-9 <= z && z <= region.to + 1e-9 {
+                    support.k_s[i] = io.get(k_s);
+                    support.c_s[i] = io.get(c_s);
+                    support.p0[i] = io.get(p0);
+                }
+            }
+        }
+        Ok(RingFmu { wall: RingWall::new(params, n, c.length, support), p_start: vec![0.0; n], p_end: vec![0.0; n] })
+    }
+
+    fn write_outputs(&self, v: &Vars, io: &mut Io) {
+        for i in 0..self.wall.nodes() {
+            io.set(v.area.at(i), self.wall.area(i));
+            io.set(v.area_rate.at(i), self.wall.area_rate(i));
+        }
+        for (k, &z) in v.config.probes.iter().enumerate() {
+            io.set(v.probes[k], self.wall.displacement_at(z));
+        }
+    }
+
+    fn do_step(&mut self, v: &Vars, io: &mut Io, step: Step) -> Result<(), ModelError> {
+        for i in 0..self.wall.nodes() {
+            self.p_start[i] = io.input_at(v.pressure.at(i), 0.0);
+            self.p_end[i] = io.input_at(v.pressure.at(i), step.h);
+        }
+        self.wall.step(&self.p_start, &self.p_end, step.h);
+        self.write_outputs(v, io);
+        Ok(())
+    }
+
+    fn save(&self) -> RingState {
+        self.wall.state.clone()
+    }
+
+    fn restore(&mut self, s: &RingState) {
+        self.wall.state.clone_from(s);
+    }
+}

@@ -1,0 +1,270 @@
+//! The ring wall for 1D flow: a generalized string per axial node (DESIGN.md),
+//!
+//!   ρs h η̈ + c_s η̇ + (E h/((1−ν²) R0²) + k_s) η − G h η'' = p − p0,
+//!
+//! η the radial displacement, with the tissue support k_s, c_s, p0 given per node (from the
+//! regions), and Robin ends G h ∂η/∂n + k_end η = 0 (k_end = 0: free ends, no clamping).
+//!
+//! Space: linear finite elements on the axial nodes with lumped mass (so the end nodes carry
+//! half a cell). Time: the mid-point rule (Newmark, β = 1/4, γ = 1/2): the equation holds at
+//! t + Δt/2 with η, η̇ and the load averaged over the step; it conserves the energy of the
+//! undamped string and is second order. The matrix is constant for a given Δt and is
+//! factorized once.
+
+use serde::{Deserialize, Serialize};
+
+use crate::tridiagonal::Tridiagonal;
+
+/// Material and geometry (cgs). Defaults: the pressure-wave tube of DESIGN.md.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RingParams {
+    /// Reference radius R0 (cm).
+    pub r0: f64,
+    /// Wall thickness h (cm).
+    pub h: f64,
+    /// Young's modulus E (dyn/cm²).
+    pub e: f64,
+    /// Poisson's ratio ν.
+    pub nu: f64,
+    /// Wall density ρs (g/cm³).
+    pub rho_s: f64,
+    /// Shear modulus G of the string term (dyn/cm²).
+    pub g: f64,
+    /// Robin stiffness at both ends (dyn/cm²); 0 leaves the ends free.
+    pub k_end: f64,
+}
+
+impl Default for RingParams {
+    fn default() -> Self {
+        RingParams { r0: 0.5, h: 0.1, e: 3e6, nu: 0.3, rho_s: 1.2, g: 3e6 / (2.0 * 1.3), k_end: 0.0 }
+    }
+}
+
+impl RingParams {
+    /// Hoop stiffness E h/((1−ν²) R0²) (dyn/cm³).
+    pub fn hoop_stiffness(&self) -> f64 {
+        self.e * self.h / ((1.0 - self.nu * self.nu) * self.r0 * self.r0)
+    }
+}
+
+/// External tissue support at each node.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Support {
+    /// Spring k_s (dyn/cm³).
+    pub k_s: Vec<f64>,
+    /// Dashpot c_s (dyn·s/cm³).
+    pub c_s: Vec<f64>,
+    /// External pressure p0 (dyn/cm²).
+    pub p0: Vec<f64>,
+}
+
+/// What changes in time: displacement and velocity per node.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RingState {
+    pub eta: Vec<f64>,
+    pub velocity: Vec<f64>,
+}
+
+pub struct RingWall {
+    pub params: RingParams,
+    pub support: Support,
+    /// Node spacing (cm) and lumped weights (cell length per node).
+    dz: f64,
+    weight: Vec<f64>,
+    pub state: RingState,
+    /// The factorized step matrix and the Δt it was made for.
+    factor: Option<(f64, Tridiagonal)>,
+    rhs: Vec<f64>,
+}
+
+impl RingWall {
+    /// `nodes` equally spaced nodes over `length`.
+    pub fn new(params: RingParams, nodes: usize, length: f64, support: Support) -> RingWall {
+        assert!(nodes >= 2 && support.k_s.len() == nodes && support.c_s.len() == nodes && support.p0.len() == nodes);
+        let dz = length / (nodes - 1) as f64;
+        let mut weight = vec![dz; nodes];
+        weight[0] = dz / 2.0;
+        weight[nodes - 1] = dz / 2.0;
+        RingWall {
+            params,
+            support,
+            dz,
+            weight,
+            state: RingState { eta: vec![0.0; nodes], velocity: vec![0.0; nodes] },
+            factor: None,
+            rhs: vec![0.0; nodes],
+        }
+    }
+
+    pub fn nodes(&self) -> usize {
+        self.weight.len()
+    }
+
+    /// Diagonal of K (without the string coupling) and the string coupling G h/Δz.
+    fn stiffness(&self, i: usize) -> (f64, f64) {
+        let n = self.nodes();
+        let coupling = self.params.g * self.params.h / self.dz;
+        let neighbours = if i == 0 || i == n - 1 { 1.0 } else { 2.0 };
+        let end = if i == 0 || i == n - 1 { self.params.k_end } else { 0.0 };
+        ((self.params.hoop_stiffness() + self.support.k_s[i]) * self.weight[i] + neighbours * coupling + end, coupling)
+    }
+
+    /// K η at node i.
+    fn k_times(&self, i: usize, eta: &[f64]) -> f64 {
+        let (diag, coupling) = self.stiffness(i);
+        let mut y = diag * eta[i];
+        if i > 0 {
+            y -= coupling * eta[i - 1];
+        }
+        if i + 1 < eta.len() {
+            y -= coupling * eta[i + 1];
+        }
+        y
+    }
+
+    fn factorize(&mut self, dt: f64) {
+        if matches!(&self.factor, Some((d, _)) if *d == dt) {
+            return;
+        }
+        let n = self.nodes();
+        let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        for i in 0..n {
+            let m = self.params.rho_s * self.params.h * self.weight[i];
+            let damping = self.support.c_s[i] * self.weight[i];
+            let (diag, coupling) = self.stiffness(i);
+            b[i] = 2.0 * m / (dt * dt) + damping / dt + diag / 2.0;
+            if i > 0 {
+                a[i] = -coupling / 2.0;
+            }
+            if i + 1 < n {
+                c[i] = -coupling / 2.0;
+            }
+        }
+        let f = Tridiagonal::factorize(&a, &b, &c).expect("the step matrix is diagonally dominant");
+        self.factor = Some((dt, f));
+    }
+
+    /// One step of length dt with the pressure at the start and at the end of the step.
+    pub fn step(&mut self, p_start: &[f64], p_end: &[f64], dt: f64) {
+        self.factorize(dt);
+        let n = self.nodes();
+        let mut rhs = std::mem::take(&mut self.rhs);
+        for i in 0..n {
+            let m = self.params.rho_s * self.params.h * self.weight[i];
+            let damping = self.support.c_s[i] * self.weight[i];
+            let (eta, v) = (self.state.eta[i], self.state.velocity[i]);
+            let load = (0.5 * (p_start[i] + p_end[i]) - self.support.p0[i]) * self.weight[i];
+            rhs[i] = load + (2.0 * m / (dt * dt) + damping / dt) * eta + 2.0 * m / dt * v - 0.5 * self.k_times(i, &self.state.eta);
+        }
+        self.factor.as_ref().expect("factorized above").1.solve(&mut rhs);
+        for i in 0..n {
+            let new = rhs[i];
+            self.state.velocity[i] = 2.0 * (new - self.state.eta[i]) / dt - self.state.velocity[i];
+            self.state.eta[i] = new;
+        }
+        self.rhs = rhs;
+    }
+
+    /// Lumen area π (R0 + η)² at node i (cm²).
+    pub fn area(&self, i: usize) -> f64 {
+        let r = self.params.r0 + self.state.eta[i];
+        std::f64::consts::PI * r * r
+    }
+
+    /// dA/dt = 2π (R0 + η) η̇ at node i (cm²/s).
+    pub fn area_rate(&self, i: usize) -> f64 {
+        2.0 * std::f64::consts::PI * (self.params.r0 + self.state.eta[i]) * self.state.velocity[i]
+    }
+
+    /// The displacement at axial position z, linear between nodes.
+    pub fn displacement_at(&self, z: f64) -> f64 {
+        let x = (z / self.dz).clamp(0.0, (self.nodes() - 1) as f64);
+        let i = (x.floor() as usize).min(self.nodes() - 2);
+        let s = x - i as f64;
+        (1.0 - s) * self.state.eta[i] + s * self.state.eta[i + 1]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn uniform(nodes: usize, k_s: f64, c_s: f64) -> Support {
+        Support { k_s: vec![k_s; nodes], c_s: vec![c_s; nodes], p0: vec![0.0; nodes] }
+    }
+
+    #[test]
+    fn static_inflation_with_and_without_support_follows_laplace() {
+        for k_s in [0.0, 1e6] {
+            let p = RingParams::default();
+            let n = 21;
+            // Heavy damping so the wall settles quickly.
+            let mut w = RingWall::new(p, n, 5.0, uniform(n, k_s, 2e4));
+            let load = vec![1.3332e4; n];
+            for _ in 0..4000 {
+                w.step(&load, &load, 1e-4);
+            }
+            let expected = 1.3332e4 / (p.hoop_stiffness() + k_s);
+            eprintln!("static inflation, k_s = {k_s:e}: eta = {:.6e}, Laplace {expected:.6e}", w.state.eta[n / 2]);
+            for i in 0..n {
+                let err = (w.state.eta[i] - expected).abs() / expected;
+                assert!(err < 1e-3, "k_s = {k_s}: node {i}: {} vs {expected}", w.state.eta[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn free_oscillation_of_a_supported_ring_is_the_damped_oscillator() {
+        let p = RingParams::default();
+        let (k_s, c_s) = (1e6, 40.0);
+        let n = 3;
+        let mut w = RingWall::new(p, n, 5.0, uniform(n, k_s, c_s));
+        let (m, k) = (p.rho_s * p.h, p.hoop_stiffness() + k_s);
+        let omega0 = (k / m).sqrt();
+        let zeta = c_s / (2.0 * (k * m).sqrt());
+        let omega_d = omega0 * (1.0 - zeta * zeta).sqrt();
+        // Start displaced, at rest, uniformly (the string term plays no part).
+        w.state.eta = vec![1e-3; n];
+        let dt = 0.005 / omega0;
+        let zero = vec![0.0; n];
+        let (mut t, mut crossings, mut peaks) = (0.0, Vec::new(), Vec::new());
+        let mut prev = w.state.eta[0];
+        let mut prev_v = w.state.velocity[0];
+        while crossings.len() < 11 {
+            w.step(&zero, &zero, dt);
+            t += dt;
+            let (eta, v) = (w.state.eta[0], w.state.velocity[0]);
+            if prev > 0.0 && eta <= 0.0 || prev < 0.0 && eta >= 0.0 {
+                crossings.push(t - dt * eta / (eta - prev));
+            }
+            if prev_v > 0.0 && v <= 0.0 {
+                peaks.push(eta.max(prev));
+            }
+            prev = eta;
+            prev_v = v;
+        }
+        let period = 2.0 * (crossings[10] - crossings[0]) / 10.0;
+        let freq_err = (2.0 * std::f64::consts::PI / period - omega_d).abs() / omega_d;
+        eprintln!("free oscillation: frequency error {freq_err:.2e}");
+        assert!(freq_err < 0.01, "frequency error {freq_err}");
+        // Decay over one period between successive maxima: e^{−ζ ω0 T}.
+        let decay = peaks[2] / peaks[1];
+        let expected = (-zeta * omega0 * 2.0 * std::f64::consts::PI / omega_d).exp();
+        eprintln!("free oscillation: decay per period {decay:.6} vs {expected:.6}");
+        assert!((decay - expected).abs() / expected < 0.01, "decay {decay} vs {expected}");
+    }
+
+    #[test]
+    fn a_local_load_spreads_along_the_string() {
+        let p = RingParams::default();
+        let n = 41;
+        let mut w = RingWall::new(p, n, 5.0, uniform(n, 0.0, 2e4));
+        let mut load = vec![0.0; n];
+        load[20] = 1e4;
+        for _ in 0..3000 {
+            w.step(&load, &load, 1e-4);
+        }
+        assert!(w.state.eta[19] > 0.0 && w.state.eta[19] < w.state.eta[20]);
+        assert!((w.state.eta[19] - w.state.eta[21]).abs() < 1e-12, "symmetric");
+    }
+}
