@@ -147,7 +147,7 @@ impl Model for RingFmu {
         let e = t.parameter("E", "dyn/cm2", d.e, Range::POSITIVE, "Young's modulus");
         let nu = t.parameter("nu", "", d.nu, Range { min: 0.0, max: 0.5, min_exclusive: false }, "Poisson's ratio (below 0.5)");
         let rho_s = t.parameter("rho_s", "g/cm3", d.rho_s, Range::POSITIVE, "Wall density");
-        let g = t.parameter("G", "dyn/cm2", d.g, Range::NON_NEGATIVE, "Shear modulus of the string term (default E/(2(1+nu)) for the default E and nu)");
+        let g = t.parameter("G", "dyn/cm2", d.g, Range::NON_NEGATIVE, "Shear modulus of the string term G h d2(eta)/dz2; 0 gives independent rings");
         let k_end = t.parameter("k_end", "dyn/cm2", d.k_end, Range::NON_NEGATIVE, "Robin stiffness at both ends (0: free ends)");
         let support = config
             .regions

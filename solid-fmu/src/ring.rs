@@ -28,7 +28,10 @@ pub struct RingParams {
     pub nu: f64,
     /// Wall density ρs (g/cm³).
     pub rho_s: f64,
-    /// Shear modulus G of the string term (dyn/cm²).
+    /// Shear modulus G of the string term (dyn/cm²). 0 (the default) makes independent rings,
+    /// whose coupled wave speed is the tube law √(E h/(2 ρ R0 (1 − ν²))); G > 0 adds tension,
+    /// which stiffens short waves (with G = E/(2(1+ν)) the 3 ms pulse of the pressure-wave tube
+    /// travels at 633 cm/s instead of 568; fluid-fmu/tests/pressure_wave_kernels.rs).
     pub g: f64,
     /// Robin stiffness at both ends (dyn/cm²); 0 leaves the ends free.
     pub k_end: f64,
@@ -36,7 +39,7 @@ pub struct RingParams {
 
 impl Default for RingParams {
     fn default() -> Self {
-        RingParams { r0: 0.5, h: 0.1, e: 3e6, nu: 0.3, rho_s: 1.2, g: 3e6 / (2.0 * 1.3), k_end: 0.0 }
+        RingParams { r0: 0.5, h: 0.1, e: 3e6, nu: 0.3, rho_s: 1.2, g: 0.0, k_end: 0.0 }
     }
 }
 
@@ -256,7 +259,7 @@ mod tests {
 
     #[test]
     fn a_local_load_spreads_along_the_string() {
-        let p = RingParams::default();
+        let p = RingParams { g: 3e6 / 2.6, ..RingParams::default() };
         let n = 41;
         let mut w = RingWall::new(p, n, 5.0, uniform(n, 0.0, 2e4));
         let mut load = vec![0.0; n];
