@@ -126,13 +126,17 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         if name.get_ref().contains('.') {
             return Err(err(&span, format!("component name '{}' contains a '.', which separates component and variable", name.get_ref())));
         }
+        let scene_stem = loaded.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         let (source, span) = match (&spec.fmu, &spec.path) {
+            (Some(f), None) if spec.config.is_some() => (places.fmu_dir.join("scenes").join(&scene_stem).join(format!("{}.fmu", name.get_ref())), f.span()),
             (Some(f), None) => (places.fmu_dir.join(format!("{}.fmu", f.get_ref())), f.span()),
             (None, Some(p)) => (loaded.dir().join(p.get_ref()), p.span()),
             _ => return Err(err(&span, format!("component '{}' needs exactly one of fmu = \"<project component>\" or path = \"<file.fmu>\"", name.get_ref()))),
         };
         if !source.is_file() {
-            let hint = if spec.fmu.is_some() {
+            let hint = if spec.config.is_some() {
+                format!("; components with a config are packaged per scene: run `cargo xtask run {}`", loaded.path.display())
+            } else if spec.fmu.is_some() {
                 let known: Vec<String> = std::fs::read_dir(&places.fmu_dir)
                     .map(|d| d.filter_map(|e| e.ok()).filter_map(|e| e.file_name().to_str().and_then(|n| n.strip_suffix(".fmu")).map(String::from)).collect())
                     .unwrap_or_default();
@@ -143,6 +147,20 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
             return Err(err(&span, format!("component '{}': {} does not exist{hint}", name.get_ref(), source.display())));
         }
         let fmu = Fmu::unpack(&source, &places.unpack_dir.join(name.get_ref())).map_err(|e| err(&span, format!("component '{}': {e}", name.get_ref())))?;
+        if let Some(config) = &spec.config {
+            let packaged = std::fs::read_to_string(fmu.dir.join("resources/config.toml")).ok().and_then(|t| toml::from_str::<toml::Value>(&t).ok());
+            if packaged.as_ref() != Some(config.get_ref()) {
+                return Err(err(
+                    &config.span(),
+                    format!(
+                        "component '{}': {} was packaged with another config; run `cargo xtask run {}` to package it for this scene",
+                        name.get_ref(),
+                        source.display(),
+                        loaded.path.display()
+                    ),
+                ));
+            }
+        }
         let mut parameters = Vec::new();
         for (pname, value) in &spec.parameters {
             parameters.push(parameter(&fmu.model_description, name.get_ref(), pname, value).map_err(|m| err(&value.span(), m))?);

@@ -66,6 +66,9 @@ pub struct ComponentSpec {
     pub path: Option<Spanned<String>>,
     #[serde(default)]
     pub parameters: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+    /// How to package a project component for this scene (its mesh, probes): `cargo xtask run`
+    /// writes it into target/fmu/scenes/<scene>/<component>.fmu.
+    pub config: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -144,7 +147,7 @@ pub struct CouplingSpec {
     /// IQN-ILS: how many past time steps' columns are reused.
     #[serde(default)]
     pub reuse: usize,
-    /// IQN-ILS: QR filter; a column whose new direction is below `filter` times its norm is dropped.
+    /// IQN-ILS: QR filter; a column whose new direction is below `filter` times its norm is dropped (default 1e-3).
     #[serde(default = "filter")]
     pub filter: f64,
     /// A residual this many times the first of the step means divergence.
@@ -176,7 +179,9 @@ fn order_zero() -> Spanned<u8> {
     Spanned::new(0..0, 0)
 }
 fn filter() -> f64 {
-    1e-10
+    // Measured on tube-1d with reuse = 8: 1e-10 lets nearly dependent columns of old steps
+    // through and the iteration blows up; 1e-3 gives 5.0 iterations per step, 1e-2 5.6.
+    1e-3
 }
 fn divergence() -> f64 {
     1e6

@@ -38,7 +38,7 @@ pub fn unpack_dir(name: &str) -> PathBuf {
 }
 
 /// All component names packaged by `cargo xtask fmu`.
-pub const COMPONENTS: &[&str] = &["rcr", "resistance", "rc", "wk4", "inflow", "pressure-pulse", "heart-motion"];
+pub const COMPONENTS: &[&str] = &["rcr", "resistance", "rc", "wk4", "inflow", "pressure-pulse", "heart-motion", "fluid-1d", "solid-ring"];
 
 /// The test components packaged next to the project's (by `cargo xtask fmu`).
 pub fn components() -> Vec<fmi::describe::Component> {

@@ -66,6 +66,12 @@ fn main() -> Result<()> {
         }
         Task::Run { args } => {
             package::package_all()?;
+            // The scene's own configuration, with its --set overrides.
+            let scene = args.iter().find(|a| a.ends_with(".toml")).map(PathBuf::from);
+            let overrides: Vec<String> = args.windows(2).filter(|w| w[0] == "--set").map(|w| w[1].clone()).collect();
+            if let Some(scene) = scene {
+                package::package_scene(&root().join(scene), &overrides)?;
+            }
             run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "run"]).args(args))
         }
         Task::Demo { args } => {

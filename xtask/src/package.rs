@@ -23,6 +23,7 @@ fn model_description_xml(c: &Component) -> Result<String> {
 /// the master's tests can load them).
 fn all_components() -> Vec<Component> {
     let mut all = lumped_fmu::components();
+    all.extend(fluid_fmu::components());
     all.extend(solid_fmu::components());
     all.extend(tests::components());
     all
@@ -39,7 +40,55 @@ pub fn package_all() -> Result<Vec<PathBuf>> {
     run(&mut cargo)?;
     let out_dir = target_dir().join("fmu");
     fs::create_dir_all(&out_dir)?;
-    components.iter().map(|c| package(c, "", &out_dir.join(format!("{}.fmu", c.name)))).collect()
+    let mut written: Vec<PathBuf> = components.iter().map(|c| package(c, "", &out_dir.join(format!("{}.fmu", c.name)))).collect::<Result<_>>()?;
+    // Components that scenes configure (mesh size, probes) are packaged per scene.
+    let mut scenes: Vec<PathBuf> = fs::read_dir(root().join("scenes"))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+    scenes.sort();
+    for scene in scenes {
+        written.extend(package_scene(&scene, &[])?);
+    }
+    Ok(written)
+}
+
+/// Package the components a scene configures into target/fmu/scenes/<scene>/<component>.fmu,
+/// after applying the `--set` overrides that touch a config.
+pub fn package_scene(scene: &Path, overrides: &[String]) -> Result<Vec<PathBuf>> {
+    let text = fs::read_to_string(scene).with_context(|| format!("reading {}", scene.display()))?;
+    let mut doc: toml::Table = toml::from_str(&text).with_context(|| format!("{} is not valid TOML (`master check` says where)", scene.display()))?;
+    for o in overrides {
+        let Some((key, value)) = o.split_once('=') else { continue };
+        let parts: Vec<&str> = key.trim().split('.').collect();
+        if parts.len() < 4 || parts[0] != "components" || parts[2] != "config" {
+            continue;
+        }
+        let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {}", value.trim()))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(value.trim().to_string()));
+        let mut table = doc.get_mut("components").and_then(|c| c.get_mut(parts[1])).and_then(|c| c.get_mut("config")).and_then(|c| c.as_table_mut());
+        for p in &parts[3..parts.len() - 1] {
+            table = table.and_then(|t| t.get_mut(*p)).and_then(|t| t.as_table_mut());
+        }
+        if let Some(t) = table {
+            t.insert(parts[parts.len() - 1].to_string(), value);
+        }
+    }
+    let stem = scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = target_dir().join("fmu/scenes").join(&stem);
+    let components = all_components();
+    let mut written = Vec::new();
+    let Some(table) = doc.get("components").and_then(|c| c.as_table()) else { return Ok(written) };
+    for (name, spec) in table {
+        let Some(config) = spec.get("config") else { continue };
+        let fmu = spec.get("fmu").and_then(|f| f.as_str()).ok_or_else(|| anyhow!("{}: component '{name}' has a config but no fmu = \"<project component>\"", scene.display()))?;
+        let c = components.iter().find(|c| c.name == fmu).ok_or_else(|| {
+            anyhow!("{}: component '{name}': no project component '{fmu}' (components: {})", scene.display(), components.iter().map(|c| c.name).collect::<Vec<_>>().join(", "))
+        })?;
+        let config_text = toml::to_string(config.as_table().ok_or_else(|| anyhow!("{}: components.{name}.config must be a table", scene.display()))?)?;
+        fs::create_dir_all(&dir)?;
+        written.push(package(c, &config_text, &dir.join(format!("{name}.fmu"))).with_context(|| format!("{}: component '{name}'", scene.display()))?);
+    }
+    Ok(written)
 }
 
 /// Write one `.fmu` of component `c` packaged with the config text `config`.
