@@ -442,8 +442,14 @@ impl Runner {
                 }
                 if iterations >= self.max_iterations {
                     if self.on_max == OnMaxIterations::Error {
+                        let (first, last) = (history[0], history[history.len() - 1]);
+                        let trend = if last > first {
+                            format!("the residual grew from {first:.3e} to {last:.3e}: the iteration diverges (lower coupling.omega or use aitken or iqn-ils)")
+                        } else {
+                            format!("the residual fell from {first:.3e} to {last:.3e}, not below the tolerance (raise coupling.max_iterations or relax the tolerances)")
+                        };
                         return Err(Failure::diverged(format!(
-                            "not converged in {} iterations at step {k} (t = {t}){}; raise coupling.max_iterations, relax the tolerances, or set coupling.on_max_iterations = \"accept\"",
+                            "not converged in {} iterations at step {k} (t = {t}); {trend}{}; coupling.on_max_iterations = \"accept\" would go on",
                             self.max_iterations,
                             describe(&history)
                         )));

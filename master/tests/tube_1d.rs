@@ -79,3 +79,43 @@ fn explicit_coupling_fails_on_the_tube_and_the_master_says_where() {
     assert_eq!(s["status"], "error");
     assert!(s["steps"].as_u64().unwrap() < 20, "it fails within the first steps");
 }
+
+/// A short run of the tube as the stability map makes it (docs/stability-1d.md).
+fn sweep_run(name: &str, dt: f64, k_s: f64, coupling: &[&str]) -> (serde_json::Value, std::process::Output) {
+    let dir = scratch(name);
+    let wall = format!("components.wall.parameters={{ R0 = 0.5, h = 0.1, E = 3e6, nu = 0.3, rho_s = 1.2, \"region[1].k_s\" = {k_s:?} }}");
+    let (step, stop) = (format!("time.step={dt:?}"), format!("time.stop={:?}", 40.0 * dt));
+    let mut args = vec![
+        "--set", &step, "--set", &stop, "--set", &wall, "--set", "coupling.max_iterations=200", "--set", "coupling.reuse=0",
+        "--set", "coupling.convergence=[{ relative = 1e-8 }]",
+    ];
+    for c in coupling {
+        args.extend(["--set", c]);
+    }
+    let out = run(&scene(), &dir, &args);
+    (summary(&dir), out)
+}
+
+#[test]
+fn iqn_ils_converges_at_every_time_step_of_the_sweep() {
+    let mut means = Vec::new();
+    for dt in [1e-3, 1e-4, 1e-5] {
+        let (s, out) = sweep_run(&format!("sweep-iqn-{dt}"), dt, 0.0, &["coupling.acceleration=iqn-ils", "coupling.omega=0.01"]);
+        assert!(out.status.success(), "Δt = {dt}: {}", stderr(&out));
+        means.push(s["iterations_mean"].as_f64().unwrap());
+    }
+    // Pinned from the map: more iterations as Δt shrinks from 1e-3 to 1e-4 (the added mass grows).
+    assert_eq!(means, vec![13.325, 16.45, 13.775], "{means:?}");
+}
+
+#[test]
+fn tissue_support_makes_constant_relaxation_converge_where_it_diverged() {
+    let constant = ["coupling.acceleration=constant", "coupling.omega=0.1"];
+    let (unsupported, out) = sweep_run("sweep-constant-0", 1e-3, 0.0, &constant);
+    assert_eq!(out.status.code(), Some(3));
+    assert_eq!(unsupported["status"], "diverged");
+    assert!(unsupported["message"].as_str().unwrap().contains("the residual grew"), "{}", unsupported["message"]);
+    let (supported, out) = sweep_run("sweep-constant-1e7", 1e-3, 1e7, &constant);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(supported["iterations_mean"], 108.575);
+}

@@ -33,6 +33,8 @@ enum Task {
     Venv,
     /// Benchmarks: the master against a Python master loop over fmpy (docs/master.md).
     Bench,
+    /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
+    Stability,
     /// Package the FMUs, then run a scene through the master:
     /// cargo xtask run scenes/<name>.toml [--out DIR] [--set key=value ...]
     Run {
@@ -58,11 +60,19 @@ fn main() -> Result<()> {
         Task::Bless => package::bless(),
         Task::Test { no_python } => test::run_all(!no_python),
         Task::Venv => test::venv().map(|_| ()),
+        Task::Stability => {
+            package::package_all()?;
+            run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
+            let py = test::venv()?;
+            run(Command::new(py).arg("tests/python/stability_map.py").env("FSI_MASTER", target_dir().join("release/master")))
+        }
         Task::Bench => {
             package::package_all()?;
             run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
             let py = test::venv()?;
-            run(Command::new(py).arg("tests/python/bench_master_overhead.py").env("FSI_MASTER", target_dir().join("release/master")))
+            let master = target_dir().join("release/master");
+            run(Command::new(&py).arg("tests/python/bench_master_overhead.py").env("FSI_MASTER", &master))?;
+            run(Command::new(&py).arg("tests/python/bench_tube_1d.py").env("FSI_MASTER", &master))
         }
         Task::Run { args } => {
             package::package_all()?;
