@@ -79,6 +79,7 @@ pub struct Vars {
     rho: RealVar,
     alpha: RealVar,
     k_r: RealVar,
+    theta: RealVar,
     inlet_mode: IntegerVar,
     outlet_robin: IntegerVar,
 }
@@ -116,8 +117,10 @@ impl Model for Fluid1dFmu {
          prescribed (<code>inlet.flow</code>); with 1 the inlet pressure (<code>inlet.pressure</code>) and the inlet flow is solved for. \
          The outlet pressure comes from a lumped outlet; with <code>outlet_robin</code> = 1 the fluid corrects a held outlet pressure with \
          <code>outlet.dP_dQ</code>, P(tc+h) = P + dP/dQ (Q<sub>out</sub>(tc+h) &minus; Q<sub>out</sub>(tc)), which is exact for a resistance.</p>\
-         <p><code>wall.pressure</code> at the end of a step is 2p&#772; &minus; p(tc), so that its average over the step, which the wall uses, \
-         is the mid-step pressure p&#772;. The probes report the mid-step pressure and the end-of-step flow.</p>"
+         <p>Time: the &theta;-scheme (<code>theta</code> = 0.5, the default, is the mid-point rule; 1 is implicit Euler, for a wall without inertia). \
+         <code>wall.pressure</code> at the end of a step is the value whose &theta;-average with p(tc) is the step's pressure p&#772; \
+         (2p&#772; &minus; p(tc) for the mid-point rule), so that a mid-point wall sees p&#772;. \
+         The probes report p&#772; and the end-of-step flow.</p>"
     }
 
     fn declare(t: &mut VariableTable, config: &Fluid1dConfig) -> Vars {
@@ -151,6 +154,7 @@ impl Model for Fluid1dFmu {
             rho: t.parameter("rho", "g/cm3", d.rho, Range::POSITIVE, "Blood density"),
             alpha: t.parameter("alpha", "", d.alpha, Range::POSITIVE, "Momentum-flux correction (1 flat profile, 4/3 Poiseuille)"),
             k_r: t.parameter("K_R", "cm2/s", d.k_r, Range::NON_NEGATIVE, "Friction coefficient, 8 pi mu/rho for a Poiseuille profile"),
+            theta: t.parameter("theta", "", d.theta, Range::closed(0.5, 1.0), "Time weighting: 0.5 mid-point rule (second order), 1 implicit Euler"),
             inlet_mode: t.integer_parameter("inlet_mode", 1, 0, 1, "0 = prescribed inlet flow, 1 = prescribed inlet pressure"),
             outlet_robin: t.integer_parameter("outlet_robin", 1, 0, 1, "1 = correct the outlet pressure with outlet.dP_dQ"),
         }
@@ -158,7 +162,7 @@ impl Model for Fluid1dFmu {
 
     fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
         let c = &v.config;
-        let params = FluidParams { rho: io.get(v.rho), alpha: io.get(v.alpha), k_r: io.get(v.k_r) };
+        let params = FluidParams { rho: io.get(v.rho), alpha: io.get(v.alpha), k_r: io.get(v.k_r), theta: io.get(v.theta) };
         let mut fluid = Fluid1d::new(params, c.nodes, c.length);
         let pressure_inlet = io.integer(v.inlet_mode) == 1;
         // At rest: the flow the inlet gives, the pressure the outlet gives.

@@ -4,8 +4,9 @@
 //!
 //! Space: a staggered grid. Pressures live on the wall's nodes z_i (control volumes of Δz,
 //! half cells at the ends); flows on the faces: the inlet (z = 0), the midpoints between nodes,
-//! the outlet (z = L). Time: the mid-point rule (Crank–Nicolson), every equation at t + Δt/2
-//! with Q̄ = (Qⁿ + Qⁿ⁺¹)/2, Ā = (Aⁿ + Aⁿ⁺¹)/2. Second order in space and time.
+//! the outlet (z = L). Time: the θ-scheme, every equation at t + θΔt with
+//! Q̄ = θQⁿ⁺¹ + (1−θ)Qⁿ, Ā = θAⁿ⁺¹ + (1−θ)Aⁿ; θ = 1/2 (default) is the mid-point rule,
+//! second order in space and time; θ = 1 implicit Euler.
 //!
 //! Given the wall's area at both ends of the step, continuity fixes every face flow up to the
 //! inlet flow: Q̄_f = Q̄_0 − Σ_{i<f} w_i (Aᵢⁿ⁺¹ − Aᵢⁿ)/Δt, so the volume balance holds to
@@ -24,11 +25,14 @@ pub struct FluidParams {
     pub alpha: f64,
     /// Friction K_R (cm²/s); 8πμ/ρ for a Poiseuille profile.
     pub k_r: f64,
+    /// Time weighting: 0.5 the mid-point rule (second order), 1 implicit Euler (first order,
+    /// damped; for a wall without inertia such as the tube law).
+    pub theta: f64,
 }
 
 impl Default for FluidParams {
     fn default() -> Self {
-        FluidParams { rho: 1.0, alpha: 1.0, k_r: 8.0 * std::f64::consts::PI * 0.03 }
+        FluidParams { rho: 1.0, alpha: 1.0, k_r: 8.0 * std::f64::consts::PI * 0.03, theta: 0.5 }
     }
 }
 
@@ -104,11 +108,16 @@ impl Fluid1d {
         }
     }
 
+    /// The end-of-step value of a quantity whose θ-average over the step is `mean`.
+    fn end_value(&self, mean: f64, start: f64) -> f64 {
+        (mean - (1.0 - self.params.theta) * start) / self.params.theta
+    }
+
     /// Pressure drops across the interior faces, drop[f] = p̄_{f} − p̄_{f−1} (f = 1..n−1),
     /// for the current mid-step flows; returns their sum.
     fn drops(&mut self, dt: f64) -> f64 {
         let n = self.nodes();
-        let FluidParams { rho, alpha, k_r } = self.params;
+        let FluidParams { rho, alpha, k_r, .. } = self.params;
         let node_flux = |s: &Self, i: usize| {
             let q = 0.5 * (s.q_mid[i] + s.q_mid[i + 1]);
             alpha * q * q / s.a_mid[i]
@@ -116,7 +125,7 @@ impl Fluid1d {
         let mut total = 0.0;
         for f in 1..n {
             let a_face = 0.5 * (self.a_mid[f - 1] + self.a_mid[f]);
-            let q_new = 2.0 * self.q_mid[f] - self.state.q[f];
+            let q_new = self.end_value(self.q_mid[f], self.state.q[f]);
             let inertia = rho * (q_new - self.state.q[f]) / dt;
             let convection = rho * (node_flux(self, f) - node_flux(self, f - 1)) / self.dz;
             let friction = rho * k_r * self.q_mid[f] / a_face;
@@ -129,16 +138,18 @@ impl Fluid1d {
     /// The outlet pressure averaged over the step, for the current mid-step outlet flow.
     fn outlet_mid(&self, outlet: &Outlet) -> f64 {
         let n = self.nodes();
-        let q_end = 2.0 * self.q_mid[n] - self.state.q[n];
+        let q_end = self.end_value(self.q_mid[n], self.state.q[n]);
         let end = outlet.end + outlet.dp_dq * (q_end - self.state.q[n]);
-        0.5 * (outlet.start + end)
+        let theta = self.params.theta;
+        theta * end + (1.0 - theta) * outlet.start
     }
 
     /// One step with the wall's areas at its start (`a0`) and end (`a1`).
     pub fn step(&mut self, a0: &[f64], a1: &[f64], inlet: Inlet, outlet: Outlet, dt: f64) -> Result<(), String> {
         let n = self.nodes();
+        let theta = self.params.theta;
         for i in 0..n {
-            self.a_mid[i] = 0.5 * (a0[i] + a1[i]);
+            self.a_mid[i] = theta * a1[i] + (1.0 - theta) * a0[i];
             if !(self.a_mid[i] > 0.0) {
                 return Err(format!("the lumen area at node {} is {} cm²; it must stay positive", i + 1, self.a_mid[i]));
             }
@@ -147,14 +158,14 @@ impl Fluid1d {
             Inlet::Flow { start: _, end } => {
                 // Average with this model's own inlet flow at the start, so that the inlet
                 // face ends the step exactly at the given value.
-                self.flows(0.5 * (self.state.q[0] + end), a0, a1, dt);
+                self.flows(theta * end + (1.0 - theta) * self.state.q[0], a0, a1, dt);
                 self.drops(dt);
                 None
             }
             Inlet::Pressure { start, end } => {
                 // G(q0) = Σ drops − (p̄_out − p̄_in): nearly linear in q0 (the convective term
                 // is quadratic); Newton with a difference quotient converges in a few steps.
-                let p_in = 0.5 * (start + end);
+                let p_in = theta * end + (1.0 - theta) * start;
                 let g = |s: &mut Self, q0: f64| {
                     s.flows(q0, a0, a1, dt);
                     s.drops(dt) - s.outlet_mid(&outlet) + p_in
@@ -189,11 +200,11 @@ impl Fluid1d {
                 p += self.drop[i];
             }
             self.state.p_mid[i] = p;
-            // The end-of-step value whose average with the start is the mid-step pressure.
-            self.state.p[i] = 2.0 * p - self.state.p[i];
+            // The end-of-step value whose θ-average with the start is the step's pressure.
+            self.state.p[i] = self.end_value(p, self.state.p[i]);
         }
         for f in 0..=n {
-            self.state.q[f] = 2.0 * self.q_mid[f] - self.state.q[f];
+            self.state.q[f] = self.end_value(self.q_mid[f], self.state.q[f]);
         }
         Ok(())
     }
@@ -233,7 +244,7 @@ mod tests {
     fn steady_flow_in_a_rigid_tube_has_the_poiseuille_pressure_drop() {
         // With K_R = 8πμ/ρ and a rigid tube, dp/dz = −8πμ Q/A² (Poiseuille: 8μLQ/(πR⁴)).
         let (r, l, mu, q) = (0.5f64, 5.0, 0.03, 10.0);
-        let params = FluidParams { rho: 1.0, alpha: 1.0, k_r: 8.0 * std::f64::consts::PI * mu };
+        let params = FluidParams { rho: 1.0, alpha: 1.0, k_r: 8.0 * std::f64::consts::PI * mu, theta: 0.5 };
         let mut f = Fluid1d::new(params, 11, l);
         // Start from the steady flow, as a flow-driven FMU does from its inlet value at t0.
         f.state.q = vec![q; 12];

@@ -94,12 +94,14 @@ pub struct Vars {
     rho_s: RealVar,
     g: RealVar,
     k_end: RealVar,
+    law: fmi::model_description::table::IntegerVar,
     /// (k_s, c_s, p0) per region.
     support: Vec<(RealVar, RealVar, RealVar)>,
 }
 
 pub struct RingFmu {
     wall: RingWall,
+    tube_law: bool,
     p_start: Vec<f64>,
     p_end: Vec<f64>,
 }
@@ -130,7 +132,9 @@ impl Model for RingFmu {
          <p>Without support and tension the wave speed of the coupled tube is <code>c = &radic;(E h/(2 &rho; R<sub>0</sub> (1&minus;&nu;<sup>2</sup>)))</code>. \
          The lumen area is <code>A = &pi;(R<sub>0</sub> + &eta;)<sup>2</sup></code>, its rate <code>2&pi;(R<sub>0</sub> + &eta;) &eta;&#775;</code>. \
          The config (<code>resources/config.toml</code>) sets <code>nodes</code>, <code>length</code>, <code>probes</code> (axial positions) and \
-         <code>regions</code> (name, from, to); each region has parameters <code>region[k].k_s</code>, <code>.c_s</code>, <code>.p0</code>.</p>"
+         <code>regions</code> (name, from, to); each region has parameters <code>region[k].k_s</code>, <code>.c_s</code>, <code>.p0</code>.</p>\
+         <p>With <code>law</code> = 1 the wall is instead the quasi-static tube law of the partitioned 1D elastic tube of the preCICE tutorials, \
+         <code>A = A<sub>0</sub> ((p<sub>0</sub> &minus; &beta;)/(p &minus; &beta;))<sup>2</sup></code>, &beta; = E h/R<sub>0</sub>, with the end-of-step pressure.</p>"
     }
 
     fn declare(t: &mut VariableTable, config: &RingConfig) -> Vars {
@@ -149,6 +153,7 @@ impl Model for RingFmu {
         let rho_s = t.parameter("rho_s", "g/cm3", d.rho_s, Range::POSITIVE, "Wall density");
         let g = t.parameter("G", "dyn/cm2", d.g, Range::NON_NEGATIVE, "Shear modulus of the string term G h d2(eta)/dz2; 0 gives independent rings");
         let k_end = t.parameter("k_end", "dyn/cm2", d.k_end, Range::NON_NEGATIVE, "Robin stiffness at both ends (0: free ends)");
+        let law = t.integer_parameter("law", 0, 0, 1, "0 = generalized string with support; 1 = the quasi-static tube law A = A0 ((p0 - E h/R0)/(p - E h/R0))^2 of the preCICE elastic tube");
         let support = config
             .regions
             .iter()
@@ -162,7 +167,7 @@ impl Model for RingFmu {
                 )
             })
             .collect();
-        Vars { config: config.clone(), pressure, area, area_rate, probes, r0, h, e, nu, rho_s, g, k_end, support }
+        Vars { config: config.clone(), pressure, area, area_rate, probes, r0, h, e, nu, rho_s, g, k_end, law, support }
     }
 
     fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
@@ -192,7 +197,7 @@ impl Model for RingFmu {
                 }
             }
         }
-        Ok(RingFmu { wall: RingWall::new(params, n, c.length, support), p_start: vec![0.0; n], p_end: vec![0.0; n] })
+        Ok(RingFmu { wall: RingWall::new(params, n, c.length, support), tube_law: io.integer(v.law) == 1, p_start: vec![0.0; n], p_end: vec![0.0; n] })
     }
 
     fn write_outputs(&self, v: &Vars, io: &mut Io) {
@@ -210,7 +215,11 @@ impl Model for RingFmu {
             self.p_start[i] = io.input_at(v.pressure.at(i), 0.0);
             self.p_end[i] = io.input_at(v.pressure.at(i), step.h);
         }
-        self.wall.step(&self.p_start, &self.p_end, step.h);
+        if self.tube_law {
+            self.wall.step_tube_law(&self.p_end, step.h);
+        } else {
+            self.wall.step(&self.p_start, &self.p_end, step.h);
+        }
         self.write_outputs(v, io);
         Ok(())
     }

@@ -179,6 +179,20 @@ impl RingWall {
         2.0 * std::f64::consts::PI * (self.params.r0 + self.state.eta[i]) * self.state.velocity[i]
     }
 
+    /// The quasi-static tube law of the partitioned 1D elastic tube (preCICE tutorials):
+    /// A = A0 ((p_ref − β)/(p − β))², β = E h/R0, applied at the end of the step; the
+    /// velocity is the displacement's change over the step. No inertia, no support.
+    pub fn step_tube_law(&mut self, p_end: &[f64], dt: f64) {
+        let beta = self.params.e * self.params.h / self.params.r0;
+        let a0 = std::f64::consts::PI * self.params.r0 * self.params.r0;
+        for i in 0..self.nodes() {
+            let area = a0 * ((self.support.p0[i] - beta) / (p_end[i] - beta)).powi(2);
+            let eta = (area / std::f64::consts::PI).sqrt() - self.params.r0;
+            self.state.velocity[i] = (eta - self.state.eta[i]) / dt;
+            self.state.eta[i] = eta;
+        }
+    }
+
     /// The displacement at axial position z, linear between nodes.
     pub fn displacement_at(&self, z: f64) -> f64 {
         let x = (z / self.dz).clamp(0.0, (self.nodes() - 1) as f64);
@@ -255,6 +269,16 @@ mod tests {
         let expected = (-zeta * omega0 * 2.0 * std::f64::consts::PI / omega_d).exp();
         eprintln!("free oscillation: decay per period {decay:.6} vs {expected:.6}");
         assert!((decay - expected).abs() / expected < 0.01, "decay {decay} vs {expected}");
+    }
+
+    #[test]
+    fn the_tube_law_gives_the_area_of_its_formula() {
+        let p = RingParams { r0: 1.0 / std::f64::consts::PI.sqrt(), h: 1.0, e: 1e4, ..RingParams::default() };
+        let mut w = RingWall::new(p, 2, 10.0, uniform(2, 0.0, 0.0));
+        w.step_tube_law(&[1000.0, 0.0], 0.01);
+        let beta = 1e4 * std::f64::consts::PI.sqrt();
+        assert!((w.area(0) - (beta / (beta - 1000.0)).powi(2)).abs() < 1e-12);
+        assert!((w.area(1) - 1.0).abs() < 1e-12);
     }
 
     #[test]

@@ -1,7 +1,10 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="inflow" guid="{57d3bba0-652a-52c1-a10f-7af7a8c6175f}" description="Periodic inflow waveform: the seed's half-sine (5 L/min, 67 bpm, systole a third of the cycle) or a table" version="0.1.0" generationTool="fsi-arteries model-description 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="inflow" guid="{0982f520-5833-5caf-8c72-6e01ea0b69ed}" description="Periodic inflow waveform: the seed's half-sine (5 L/min, 67 bpm, systole a third of the cycle) or a table" version="0.1.0" generationTool="fsi-arteries model-description 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="inflow" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
     <Unit name="cm3/s">
       <BaseUnit m="3" s="-1" factor="0.000001"/>
     </Unit>
@@ -27,8 +30,17 @@
     <ScalarVariable name="systolic_fraction" valueReference="3" description="Fraction of the cycle in systole (mode 0)" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="1" start="0.3333333333333333"/>
     </ScalarVariable>
-    <ScalarVariable name="mode" valueReference="0" description="0 = half-sine waveform, 1 = periodic table from resources" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="0" max="1" start="0"/>
+    <ScalarVariable name="mode" valueReference="0" description="0 = half-sine waveform, 1 = periodic table from resources, 2 = sinusoid" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="2" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mean" valueReference="4" description="Mean flow of the sinusoid (mode 2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="cm3/s" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="amplitude" valueReference="5" description="Amplitude of the sinusoid (mode 2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="cm3/s" start="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="frequency" valueReference="6" description="Frequency of the sinusoid (mode 2)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/s" min="0" start="5"/>
     </ScalarVariable>
     <ScalarVariable name="table" valueReference="0" description="Table file in the FMU's resources folder (mode 1), header phase,flow" causality="parameter" variability="fixed" initial="exact">
       <String start="inflow.csv"/>

@@ -17,6 +17,9 @@ pub struct Vars {
     heart_rate: RealVar,
     systolic_fraction: RealVar,
     mode: IntegerVar,
+    mean: RealVar,
+    amplitude: RealVar,
+    frequency: RealVar,
     table: StringVar,
     interpolation: IntegerVar,
 }
@@ -24,6 +27,8 @@ pub struct Vars {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 enum Waveform {
     HalfSine(HalfSineInflow),
+    /// mean + amplitude sin(2π f t).
+    Sine { mean: f64, amplitude: f64, frequency: f64 },
     Table(PeriodicSignal),
 }
 
@@ -35,6 +40,7 @@ impl Inflow {
     fn flow(&self, t: f64) -> f64 {
         match &self.waveform {
             Waveform::HalfSine(w) => w.flow(t),
+            Waveform::Sine { mean, amplitude, frequency } => mean + amplitude * (2.0 * std::f64::consts::PI * frequency * t).sin(),
             Waveform::Table(s) => s.eval(t).0,
         }
     }
@@ -57,6 +63,7 @@ impl Source for Inflow {
          phase the fraction of the cycle in [0, 1), flow in cm<sup>3</sup>/s; interpolation 0 = linear, 1 = Fourier \
          (trigonometric interpolation, which needs equally spaced phases). The shipped <code>inflow.csv</code> is the \
          default half-sine sampled at 64 phases.</p>\
+         <p><b>mode = 2</b>: a sinusoid, <code>Q = mean + amplitude sin(2&pi; frequency t)</code> (the inlet of the preCICE 1D elastic tube).</p>\
          <p>The output is evaluated exactly at each communication point; there is no integration error.</p>"
     }
 
@@ -72,7 +79,10 @@ impl Source for Inflow {
                 Range { min: 0.0, max: 1.0, min_exclusive: true },
                 "Fraction of the cycle in systole (mode 0)",
             ),
-            mode: t.integer_parameter("mode", 0, 0, 1, "0 = half-sine waveform, 1 = periodic table from resources"),
+            mode: t.integer_parameter("mode", 0, 0, 2, "0 = half-sine waveform, 1 = periodic table from resources, 2 = sinusoid"),
+            mean: t.parameter("mean", "cm3/s", 10.0, Range::ANY, "Mean flow of the sinusoid (mode 2)"),
+            amplitude: t.parameter("amplitude", "cm3/s", 3.0, Range::ANY, "Amplitude of the sinusoid (mode 2)"),
+            frequency: t.parameter("frequency", "1/s", 5.0, Range::POSITIVE, "Frequency of the sinusoid (mode 2)"),
             table: t.string_parameter("table", "inflow.csv", "Table file in the FMU's resources folder (mode 1), header phase,flow"),
             interpolation: t.integer_parameter("interpolation", 0, 0, 1, "Table interpolation: 0 = linear, 1 = Fourier"),
         }
@@ -82,6 +92,8 @@ impl Source for Inflow {
         let rate = io.get(v.heart_rate);
         let waveform = if io.integer(v.mode) == 0 {
             Waveform::HalfSine(HalfSineInflow::new(io.get(v.cardiac_output), rate, io.get(v.systolic_fraction)))
+        } else if io.integer(v.mode) == 2 {
+            Waveform::Sine { mean: io.get(v.mean), amplitude: io.get(v.amplitude), frequency: io.get(v.frequency) }
         } else {
             let (path, text) = ctx.read_resource(io.string(v.table))?;
             let table = parse_table(&path, &text, &["phase", "flow"])?;
