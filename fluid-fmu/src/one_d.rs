@@ -273,6 +273,30 @@ mod tests {
     }
 
     #[test]
+    fn the_mid_point_rule_is_second_order_in_time_and_implicit_euler_first() {
+        // Rigid tube, no friction, inlet pressure P sin(ωt), outlet 0: ρ (L/A) dQ/dt = P sin(ωt),
+        // so Q(t) = A P (1 − cos ωt)/(ρ L ω).
+        let (l, a, p, omega) = (5.0, 0.785, 100.0, 2.0 * std::f64::consts::PI * 10.0);
+        let error = |theta: f64, dt: f64| {
+            let mut f = Fluid1d::new(FluidParams { k_r: 0.0, theta, ..FluidParams::default() }, 11, l);
+            let area = vec![a; 11];
+            let outlet = Outlet { start: 0.0, end: 0.0, dp_dq: 0.0 };
+            let steps = (0.075 / dt).round() as usize;
+            for k in 0..steps {
+                let (t0, t1) = (k as f64 * dt, (k + 1) as f64 * dt);
+                f.step(&area, &area, Inlet::Pressure { start: p * (omega * t0).sin(), end: p * (omega * t1).sin() }, outlet, dt).unwrap();
+            }
+            let exact = a * p * (1.0 - (omega * 0.075).cos()) / (l * omega);
+            (f.state.q[0] - exact).abs() / (a * p / (l * omega))
+        };
+        let order = |theta| (error(theta, 1e-3) / error(theta, 5e-4)).log2();
+        let (mid, euler) = (order(0.5), order(1.0));
+        eprintln!("errors: mid-point {:.3e} {:.3e}, implicit Euler {:.3e} {:.3e}", error(0.5, 1e-3), error(0.5, 5e-4), error(1.0, 1e-3), error(1.0, 5e-4));
+        assert!((mid - 2.0).abs() < 0.1, "mid-point rule: order {mid}");
+        assert!((euler - 1.0).abs() < 0.1, "implicit Euler: order {euler}");
+    }
+
+    #[test]
     fn volume_is_conserved_to_round_off_for_any_wall_motion() {
         let mut f = Fluid1d::new(FluidParams::default(), 21, 5.0);
         let area = |t: f64, i: usize| 0.785 * (1.0 + 0.05 * (3.0 * t + 0.3 * i as f64).sin());
