@@ -8,59 +8,11 @@
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, VariableTable};
 use fmi::model_description::ModelInfo;
 use fmi::{Context, Io, Model, ModelError, Step};
-use serde::Deserialize;
 
 use crate::one_d::{Fluid1d, FluidParams, FluidState, Inlet, Outlet};
 
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawConfig {
-    #[serde(default = "default_nodes")]
-    nodes: usize,
-    #[serde(default = "default_length")]
-    length: f64,
-    #[serde(default)]
-    probes: Vec<f64>,
-}
-
-fn default_nodes() -> usize {
-    51
-}
-fn default_length() -> f64 {
-    5.0
-}
-
-/// `nodes` equally spaced pressure nodes over `length` (cm), the wall's nodes; probes at
-/// axial positions.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(try_from = "RawConfig")]
-pub struct Fluid1dConfig {
-    pub nodes: usize,
-    pub length: f64,
-    pub probes: Vec<f64>,
-}
-
-impl TryFrom<RawConfig> for Fluid1dConfig {
-    type Error = String;
-    fn try_from(r: RawConfig) -> Result<Self, String> {
-        if r.nodes < 2 {
-            return Err(format!("nodes = {}: the 1D fluid needs at least 2 nodes", r.nodes));
-        }
-        if !(r.length > 0.0 && r.length.is_finite()) {
-            return Err(format!("length = {}: must be positive", r.length));
-        }
-        if let Some(z) = r.probes.iter().find(|z| !(0.0..=r.length).contains(*z)) {
-            return Err(format!("probe at z = {z} is outside the tube [0, {}]", r.length));
-        }
-        Ok(Fluid1dConfig { nodes: r.nodes, length: r.length, probes: r.probes })
-    }
-}
-
-impl Default for Fluid1dConfig {
-    fn default() -> Self {
-        Fluid1dConfig { nodes: default_nodes(), length: default_length(), probes: Vec::new() }
-    }
-}
+/// The packaging of the 1D fluid: the axial grid (the wall's nodes) and the probes.
+pub type Fluid1dConfig = mesh::axial::AxialGrid;
 
 #[derive(Clone)]
 pub struct Vars {
@@ -163,7 +115,7 @@ impl Model for Fluid1dFmu {
     fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
         let c = &v.config;
         let params = FluidParams { rho: io.get(v.rho), alpha: io.get(v.alpha), k_r: io.get(v.k_r), theta: io.get(v.theta) };
-        let mut fluid = Fluid1d::new(params, c.nodes, c.length);
+        let mut fluid = Fluid1d::new(params, c);
         let pressure_inlet = io.integer(v.inlet_mode) == 1;
         // At rest: the flow the inlet gives, the pressure the outlet gives.
         if !pressure_inlet {

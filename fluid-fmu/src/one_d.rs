@@ -15,6 +15,7 @@
 //! flow is the root of one scalar equation (the pressure drops must add up to p_in − p_out),
 //! found by Newton's method.
 
+use mesh::axial::{interpolate, AxialGrid};
 use serde::{Deserialize, Serialize};
 
 /// Blood and the friction law (cgs). Defaults: ρ = 1, μ = 0.03, α = 1, K_R = 8πμ/ρ.
@@ -73,16 +74,12 @@ pub struct Fluid1d {
 }
 
 impl Fluid1d {
-    pub fn new(params: FluidParams, nodes: usize, length: f64) -> Fluid1d {
-        assert!(nodes >= 2);
-        let dz = length / (nodes - 1) as f64;
-        let mut weight = vec![dz; nodes];
-        weight[0] = dz / 2.0;
-        weight[nodes - 1] = dz / 2.0;
+    pub fn new(params: FluidParams, grid: &AxialGrid) -> Fluid1d {
+        let nodes = grid.nodes;
         Fluid1d {
             params,
-            dz,
-            weight,
+            dz: grid.spacing(),
+            weight: grid.weights(),
             state: FluidState { q: vec![0.0; nodes + 1], p: vec![0.0; nodes], p_mid: vec![0.0; nodes] },
             q_mid: vec![0.0; nodes + 1],
             a_mid: vec![0.0; nodes],
@@ -229,10 +226,7 @@ impl Fluid1d {
 
     /// Mid-step pressure at axial position z, linear between nodes.
     pub fn pressure_at(&self, z: f64) -> f64 {
-        let x = (z / self.dz).clamp(0.0, (self.nodes() - 1) as f64);
-        let i = (x.floor() as usize).min(self.nodes() - 2);
-        let s = x - i as f64;
-        (1.0 - s) * self.state.p_mid[i] + s * self.state.p_mid[i + 1]
+        interpolate(&self.state.p_mid, self.dz, z)
     }
 }
 
@@ -245,7 +239,7 @@ mod tests {
         // With K_R = 8πμ/ρ and a rigid tube, dp/dz = −8πμ Q/A² (Poiseuille: 8μLQ/(πR⁴)).
         let (r, l, mu, q) = (0.5f64, 5.0, 0.03, 10.0);
         let params = FluidParams { rho: 1.0, alpha: 1.0, k_r: 8.0 * std::f64::consts::PI * mu, theta: 0.5 };
-        let mut f = Fluid1d::new(params, 11, l);
+        let mut f = Fluid1d::new(params, &AxialGrid::new(11, l, vec![]).unwrap());
         // Start from the steady flow, as a flow-driven FMU does from its inlet value at t0.
         f.state.q = vec![q; 12];
         let a = vec![std::f64::consts::PI * r * r; 11];
@@ -261,7 +255,7 @@ mod tests {
     #[test]
     fn a_pressure_inlet_finds_the_flow_that_balances_the_drop() {
         let params = FluidParams::default();
-        let mut f = Fluid1d::new(params, 11, 5.0);
+        let mut f = Fluid1d::new(params, &AxialGrid::new(11, 5.0, vec![]).unwrap());
         let a = vec![std::f64::consts::PI * 0.25; 11];
         let outlet = Outlet { start: 0.0, end: 0.0, dp_dq: 0.0 };
         for _ in 0..20000 {
@@ -278,7 +272,7 @@ mod tests {
         // so Q(t) = A P (1 − cos ωt)/(ρ L ω).
         let (l, a, p, omega) = (5.0, 0.785, 100.0, 2.0 * std::f64::consts::PI * 10.0);
         let error = |theta: f64, dt: f64| {
-            let mut f = Fluid1d::new(FluidParams { k_r: 0.0, theta, ..FluidParams::default() }, 11, l);
+            let mut f = Fluid1d::new(FluidParams { k_r: 0.0, theta, ..FluidParams::default() }, &AxialGrid::new(11, l, vec![]).unwrap());
             let area = vec![a; 11];
             let outlet = Outlet { start: 0.0, end: 0.0, dp_dq: 0.0 };
             let steps = (0.075 / dt).round() as usize;
@@ -298,7 +292,7 @@ mod tests {
 
     #[test]
     fn volume_is_conserved_to_round_off_for_any_wall_motion() {
-        let mut f = Fluid1d::new(FluidParams::default(), 21, 5.0);
+        let mut f = Fluid1d::new(FluidParams::default(), &AxialGrid::new(21, 5.0, vec![]).unwrap());
         let area = |t: f64, i: usize| 0.785 * (1.0 + 0.05 * (3.0 * t + 0.3 * i as f64).sin());
         let outlet = Outlet { start: 0.0, end: 0.0, dp_dq: 200.0 };
         let (dt, mut inflow, mut outflow) = (1e-3, 0.0, 0.0);

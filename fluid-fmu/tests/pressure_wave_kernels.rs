@@ -7,8 +7,8 @@ use solid_fmu::ring::{RingParams, RingWall, Support};
 fn wave_speed(nodes: usize, dt: f64, g: f64) -> (f64, usize) {
     let length = 5.0;
     let wall_params = RingParams { g, ..RingParams::default() };
-    let mut wall = RingWall::new(wall_params, nodes, length, Support { k_s: vec![0.0; nodes], c_s: vec![0.0; nodes], p0: vec![0.0; nodes] });
-    let mut fluid = Fluid1d::new(FluidParams { k_r: 0.0, ..FluidParams::default() }, nodes, length);
+    let mut wall = RingWall::new(wall_params, &mesh::axial::AxialGrid::new(nodes, length, vec![]).unwrap(), Support { k_s: vec![0.0; nodes], c_s: vec![0.0; nodes], p0: vec![0.0; nodes] });
+    let mut fluid = Fluid1d::new(FluidParams { k_r: 0.0, ..FluidParams::default() }, &mesh::axial::AxialGrid::new(nodes, length, vec![]).unwrap());
     let c = (wall_params.e * wall_params.h / (2.0 * 1.0 * wall_params.r0 * (1.0 - wall_params.nu.powi(2)))).sqrt();
     let r_out = 1.0 * c / (std::f64::consts::PI * 0.25);
     let pulse = |t: f64| if t < 3e-3 { 1.3332e4 } else { 0.0 };

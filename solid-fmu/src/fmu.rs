@@ -7,6 +7,7 @@
 use fmi::model_description::table::{Feedthrough, Range, RealVar, RealVec, VariableTable};
 use fmi::model_description::ModelInfo;
 use fmi::{Context, Io, Model, ModelError, Step};
+use mesh::axial::AxialGrid;
 use serde::Deserialize;
 
 use crate::ring::{RingParams, RingState, RingWall, Support};
@@ -35,48 +36,39 @@ struct RawConfig {
 }
 
 fn default_nodes() -> usize {
-    51
+    AxialGrid::default().nodes
 }
 fn default_length() -> f64 {
-    5.0
+    AxialGrid::default().length
 }
 
-/// The packaging of a ring wall: `nodes` equally spaced nodes over `length` (cm), probes at
-/// axial positions, and support regions (by default one region, "tube", over the whole length).
+/// The packaging of a ring wall: the axial grid with its probes, and the support regions (by
+/// default one region, "tube", over the whole length).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "RawConfig")]
 pub struct RingConfig {
-    pub nodes: usize,
-    pub length: f64,
-    pub probes: Vec<f64>,
+    pub grid: AxialGrid,
     pub regions: Vec<Region>,
 }
 
 impl TryFrom<RawConfig> for RingConfig {
     type Error = String;
     fn try_from(r: RawConfig) -> Result<Self, String> {
-        if r.nodes < 2 {
-            return Err(format!("nodes = {}: the ring wall needs at least 2 nodes", r.nodes));
-        }
-        if !(r.length > 0.0 && r.length.is_finite()) {
-            return Err(format!("length = {}: must be positive", r.length));
-        }
-        if let Some(z) = r.probes.iter().find(|z| !(0.0..=r.length).contains(*z)) {
-            return Err(format!("probe at z = {z} is outside the tube [0, {}]", r.length));
-        }
+        let grid = AxialGrid::new(r.nodes, r.length, r.probes)?;
         for g in &r.regions {
-            if !(g.from <= g.to) || g.from < 0.0 || g.to > r.length {
-                return Err(format!("region '{}' = [{}, {}] is not an interval within [0, {}]", g.name, g.from, g.to, r.length));
+            if !(g.from <= g.to) || g.from < 0.0 || g.to > grid.length {
+                return Err(format!("region '{}' = [{}, {}] is not an interval within [0, {}]", g.name, g.from, g.to, grid.length));
             }
         }
-        let regions = if r.regions.is_empty() { vec![Region { name: "tube".into(), from: 0.0, to: r.length }] } else { r.regions };
-        Ok(RingConfig { nodes: r.nodes, length: r.length, probes: r.probes, regions })
+        let regions = if r.regions.is_empty() { vec![Region { name: "tube".into(), from: 0.0, to: grid.length }] } else { r.regions };
+        Ok(RingConfig { grid, regions })
     }
 }
 
 impl Default for RingConfig {
     fn default() -> Self {
-        RawConfig { nodes: default_nodes(), length: default_length(), probes: Vec::new(), regions: Vec::new() }.try_into().expect("valid")
+        let grid = AxialGrid::default();
+        RingConfig { regions: vec![Region { name: "tube".into(), from: 0.0, to: grid.length }], grid }
     }
 }
 
@@ -138,11 +130,11 @@ impl Model for RingFmu {
     }
 
     fn declare(t: &mut VariableTable, config: &RingConfig) -> Vars {
-        let n = config.nodes;
+        let n = config.grid.nodes;
         let pressure = t.input_vec("wall.pressure", n, "dyn/cm2", 0.0, "Blood pressure on the wall at each node");
         let area = t.output_vec("wall.area", n, "cm2", Feedthrough::None, "Lumen area at each node");
         let area_rate = t.output_vec("wall.area_rate", n, "cm2/s", Feedthrough::None, "Rate of the lumen area at each node");
-        let probes = (0..config.probes.len())
+        let probes = (0..config.grid.probes.len())
             .map(|k| t.output(&format!("probe[{}].displacement", k + 1), "cm", Feedthrough::None, "Radial displacement at the probe's axial position"))
             .collect();
         let d = RingParams::default();
@@ -184,12 +176,11 @@ impl Model for RingFmu {
         if params.nu >= 0.5 {
             return Err(ModelError::Parameter { name: "nu".into(), value: params.nu.to_string(), expected: "must be below 0.5".into() });
         }
-        let n = c.nodes;
-        let dz = c.length / (n - 1) as f64;
+        let n = c.grid.nodes;
         let mut support = Support { k_s: vec![0.0; n], c_s: vec![0.0; n], p0: vec![0.0; n] };
         for (region, &(k_s, c_s, p0)) in c.regions.iter().zip(&v.support) {
             for i in 0..n {
-                let z = i as f64 * dz;
+                let z = c.grid.z(i);
                 if region.from - 1e-9 <= z && z <= region.to + 1e-9 {
                     support.k_s[i] = io.get(k_s);
                     support.c_s[i] = io.get(c_s);
@@ -197,7 +188,7 @@ impl Model for RingFmu {
                 }
             }
         }
-        Ok(RingFmu { wall: RingWall::new(params, n, c.length, support), tube_law: io.integer(v.law) == 1, p_start: vec![0.0; n], p_end: vec![0.0; n] })
+        Ok(RingFmu { wall: RingWall::new(params, &c.grid, support), tube_law: io.integer(v.law) == 1, p_start: vec![0.0; n], p_end: vec![0.0; n] })
     }
 
     fn write_outputs(&self, v: &Vars, io: &mut Io) {
@@ -205,7 +196,7 @@ impl Model for RingFmu {
             io.set(v.area.at(i), self.wall.area(i));
             io.set(v.area_rate.at(i), self.wall.area_rate(i));
         }
-        for (k, &z) in v.config.probes.iter().enumerate() {
+        for (k, &z) in v.config.grid.probes.iter().enumerate() {
             io.set(v.probes[k], self.wall.displacement_at(z));
         }
     }

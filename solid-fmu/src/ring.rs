@@ -11,6 +11,7 @@
 //! undamped string and is second order. The matrix is constant for a given Δt and is
 //! factorized once.
 
+use mesh::axial::{interpolate, AxialGrid};
 use serde::{Deserialize, Serialize};
 
 use crate::tridiagonal::Tridiagonal;
@@ -82,17 +83,14 @@ pub struct RingWall {
 
 impl RingWall {
     /// `nodes` equally spaced nodes over `length`.
-    pub fn new(params: RingParams, nodes: usize, length: f64, support: Support) -> RingWall {
-        assert!(nodes >= 2 && support.k_s.len() == nodes && support.c_s.len() == nodes && support.p0.len() == nodes);
-        let dz = length / (nodes - 1) as f64;
-        let mut weight = vec![dz; nodes];
-        weight[0] = dz / 2.0;
-        weight[nodes - 1] = dz / 2.0;
+    pub fn new(params: RingParams, grid: &AxialGrid, support: Support) -> RingWall {
+        let nodes = grid.nodes;
+        assert!(support.k_s.len() == nodes && support.c_s.len() == nodes && support.p0.len() == nodes);
         RingWall {
             params,
             support,
-            dz,
-            weight,
+            dz: grid.spacing(),
+            weight: grid.weights(),
             state: RingState { eta: vec![0.0; nodes], velocity: vec![0.0; nodes] },
             factor: None,
             rhs: vec![0.0; nodes],
@@ -195,10 +193,7 @@ impl RingWall {
 
     /// The displacement at axial position z, linear between nodes.
     pub fn displacement_at(&self, z: f64) -> f64 {
-        let x = (z / self.dz).clamp(0.0, (self.nodes() - 1) as f64);
-        let i = (x.floor() as usize).min(self.nodes() - 2);
-        let s = x - i as f64;
-        (1.0 - s) * self.state.eta[i] + s * self.state.eta[i + 1]
+        interpolate(&self.state.eta, self.dz, z)
     }
 }
 
@@ -216,7 +211,7 @@ mod tests {
             let p = RingParams::default();
             let n = 21;
             // Heavy damping so the wall settles quickly.
-            let mut w = RingWall::new(p, n, 5.0, uniform(n, k_s, 2e4));
+            let mut w = RingWall::new(p, &AxialGrid::new(n, 5.0, vec![]).unwrap(), uniform(n, k_s, 2e4));
             let load = vec![1.3332e4; n];
             for _ in 0..4000 {
                 w.step(&load, &load, 1e-4);
@@ -235,7 +230,7 @@ mod tests {
         let p = RingParams::default();
         let (k_s, c_s) = (1e6, 40.0);
         let n = 3;
-        let mut w = RingWall::new(p, n, 5.0, uniform(n, k_s, c_s));
+        let mut w = RingWall::new(p, &AxialGrid::new(n, 5.0, vec![]).unwrap(), uniform(n, k_s, c_s));
         let (m, k) = (p.rho_s * p.h, p.hoop_stiffness() + k_s);
         let omega0 = (k / m).sqrt();
         let zeta = c_s / (2.0 * (k * m).sqrt());
@@ -274,7 +269,7 @@ mod tests {
     #[test]
     fn the_tube_law_gives_the_area_of_its_formula() {
         let p = RingParams { r0: 1.0 / std::f64::consts::PI.sqrt(), h: 1.0, e: 1e4, ..RingParams::default() };
-        let mut w = RingWall::new(p, 2, 10.0, uniform(2, 0.0, 0.0));
+        let mut w = RingWall::new(p, &AxialGrid::new(2, 10.0, vec![]).unwrap(), uniform(2, 0.0, 0.0));
         w.step_tube_law(&[1000.0, 0.0], 0.01);
         let beta = 1e4 * std::f64::consts::PI.sqrt();
         assert!((w.area(0) - (beta / (beta - 1000.0)).powi(2)).abs() < 1e-12);
@@ -285,7 +280,7 @@ mod tests {
     fn a_local_load_spreads_along_the_string() {
         let p = RingParams { g: 3e6 / 2.6, ..RingParams::default() };
         let n = 41;
-        let mut w = RingWall::new(p, n, 5.0, uniform(n, 0.0, 2e4));
+        let mut w = RingWall::new(p, &AxialGrid::new(n, 5.0, vec![]).unwrap(), uniform(n, 0.0, 2e4));
         let mut load = vec![0.0; n];
         load[20] = 1e4;
         for _ in 0..3000 {
