@@ -7,6 +7,7 @@ mod coupling;
 mod demo;
 mod info;
 mod output;
+mod plot;
 mod run;
 mod scene;
 
@@ -60,6 +61,11 @@ enum Command {
         scene: PathBuf,
         #[command(flatten)]
         args: SceneArgs,
+    },
+    /// Draw a run's series.csv into DIR/series.svg (runs do it themselves at the end).
+    Plot {
+        /// The run directory.
+        dir: PathBuf,
     },
     /// Show an FMU's variables, units and capabilities.
     Info {
@@ -121,6 +127,12 @@ fn run_command(scene: Option<PathBuf>, out: Option<PathBuf>, checkpoint_every: O
                 summary.wall_time_s,
                 out_dir.display()
             );
+            if !loaded.scene.output.variables.is_empty() {
+                match plot::plot_series(&out_dir, &out_dir.join("series.svg")) {
+                    Ok(()) => eprintln!("plot: {}", out_dir.join("series.svg").display()),
+                    Err(e) => eprintln!("warning: no plot: {e}"),
+                }
+            }
             Ok(ExitCode::SUCCESS)
         }
         status => {
@@ -146,6 +158,10 @@ fn main() -> ExitCode {
                 bound.links.len(),
                 bound.outputs.len()
             );
+            ExitCode::SUCCESS
+        }),
+        Command::Plot { dir } => plot::plot_series(&dir, &dir.join("series.svg")).map(|_| {
+            println!("{}", dir.join("series.svg").display());
             ExitCode::SUCCESS
         }),
         Command::Info { fmu } => info::run(&fmu).map(|_| ExitCode::SUCCESS).map_err(|e| format!("{e:#}")),
