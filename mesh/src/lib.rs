@@ -1,4 +1,8 @@
 //! Geometry that the fluid and the wall components share, so that both are packaged on the
-//! same nodes. For now: the axial grid of a straight 1D tube.
+//! same nodes: the axial grid of 1D tubes; tetrahedral meshes of tubes swept along a
+//! centreline, with named regions and the wall's node order; quality; VTU output.
 
 pub mod axial;
+pub mod quality;
+pub mod tube;
+pub mod vtu;

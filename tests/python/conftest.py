@@ -12,6 +12,7 @@ COMPONENTS = ["rcr", "resistance", "rc", "wk4", "inflow", "pressure-pulse", "hea
               "scenes/tube-1d/fluid", "scenes/tube-1d/wall"]
 # The master binary; `cargo xtask test` builds it and says where.
 MASTER = os.environ.get("FSI_MASTER", str(ROOT / "target" / "release" / "master"))
+TUBE_MESH = os.environ.get("FSI_TUBE_MESH", str(ROOT / "target" / "release" / "tube-mesh"))
 
 
 def fmu_path(name: str) -> str:

@@ -23,10 +23,13 @@ pub fn run_all(python: bool) -> Result<()> {
     run(Command::new(env!("CARGO")).args(["test", "--workspace"]))?;
     if python {
         // The Python tests drive the master binary too.
-        run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
+        run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master", "-p", "mesh"]))?;
         let py = venv()?;
-        let master = crate::target_dir().join("release/master");
-        run(Command::new(py).args(["-m", "pytest", "-q", "tests/python"]).env("FSI_MASTER", master))?;
+        let release = crate::target_dir().join("release");
+        run(Command::new(py)
+            .args(["-m", "pytest", "-q", "tests/python"])
+            .env("FSI_MASTER", release.join("master"))
+            .env("FSI_TUBE_MESH", release.join("tube-mesh")))?;
     }
     Ok(())
 }

@@ -1,0 +1,373 @@
+//! Tetrahedral meshes of tubes swept along a centreline, with named boundary regions.
+//!
+//! The cross-section is a disk meshed by rings: a centre node and `rings` rings of `around`
+//! nodes each (the last on the wall), triangles between rings and a fan at the centre. The
+//! section is swept along the centreline into `along` cells, positioned by a rotation-
+//! minimizing frame (parallel transport), so bends and arches do not twist. Each prism splits
+//! into three tetrahedra; the diagonal of every quadrilateral face starts at its lowest node
+//! number, which makes neighbouring splits agree (the mesh is conforming) and never cycles.
+//!
+//! Wall nodes are numbered slice by slice, angle by angle: the order fluid and wall share.
+
+use std::f64::consts::PI;
+
+pub type Point = [f64; 3];
+
+/// A centreline: points through which the tube's axis passes, joined by straight segments.
+/// Use enough points for a smooth curve (an arch of 90 points, say).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Centreline {
+    pub points: Vec<Point>,
+}
+
+fn sub(a: Point, b: Point) -> Point {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn add(a: Point, b: Point) -> Point {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+fn scale(a: Point, s: f64) -> Point {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+pub(crate) fn dot(a: Point, b: Point) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+pub(crate) fn cross(a: Point, b: Point) -> Point {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+pub(crate) fn norm(a: Point) -> f64 {
+    dot(a, a).sqrt()
+}
+fn unit(a: Point) -> Point {
+    scale(a, 1.0 / norm(a))
+}
+
+impl Centreline {
+    pub fn straight(length: f64) -> Centreline {
+        Centreline { points: vec![[0.0, 0.0, 0.0], [0.0, 0.0, length]] }
+    }
+
+    /// A circular arc of `radius` through `angle` radians in the x–z plane, starting along +z.
+    pub fn arc(radius: f64, angle: f64, segments: usize) -> Centreline {
+        let points = (0..=segments)
+            .map(|k| {
+                let a = angle * k as f64 / segments as f64;
+                [radius * (1.0 - a.cos()), 0.0, radius * a.sin()]
+            })
+            .collect();
+        Centreline { points }
+    }
+
+    /// Cumulative arc length at each point.
+    fn stations(&self) -> Vec<f64> {
+        let mut s = vec![0.0];
+        for w in self.points.windows(2) {
+            s.push(s.last().unwrap() + norm(sub(w[1], w[0])));
+        }
+        s
+    }
+
+    pub fn length(&self) -> f64 {
+        *self.stations().last().unwrap()
+    }
+
+    /// Position and unit tangent at arc length s (linear between points; the tangent of a
+    /// point is the mean of its segments').
+    fn at(&self, s: f64) -> (Point, Point) {
+        let st = self.stations();
+        let n = self.points.len();
+        let k = st.iter().rposition(|&x| x <= s).unwrap_or(0).min(n - 2);
+        let f = ((s - st[k]) / (st[k + 1] - st[k])).clamp(0.0, 1.0);
+        let p = add(self.points[k], scale(sub(self.points[k + 1], self.points[k]), f));
+        let tangent_at = |i: usize| {
+            let before = if i > 0 { Some(unit(sub(self.points[i], self.points[i - 1]))) } else { None };
+            let after = if i + 1 < n { Some(unit(sub(self.points[i + 1], self.points[i]))) } else { None };
+            match (before, after) {
+                (Some(a), Some(b)) => unit(add(a, b)),
+                (Some(a), None) | (None, Some(a)) => a,
+                (None, None) => [0.0, 0.0, 1.0],
+            }
+        };
+        let t = unit(add(scale(tangent_at(k), 1.0 - f), scale(tangent_at(k + 1), f)));
+        (p, t)
+    }
+}
+
+/// Resolution and size of a tube mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TubeSpec {
+    pub radius: f64,
+    /// Nodes around the circumference.
+    pub around: usize,
+    /// Rings from the centre to the wall.
+    pub rings: usize,
+    /// Cells along the centreline.
+    pub along: usize,
+}
+
+/// A tube mesh: nodes, tetrahedra, boundary triangles by region, and the wall's node order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TubeMesh {
+    pub nodes: Vec<Point>,
+    pub tets: Vec<[usize; 4]>,
+    pub inlet: Vec<[usize; 3]>,
+    pub outlet: Vec<[usize; 3]>,
+    pub wall: Vec<[usize; 3]>,
+    /// Wall nodes, slice by slice and angle by angle (`along + 1` slices of `around`).
+    pub wall_nodes: Vec<usize>,
+    /// For each wall node: arc length along the centreline and angle around it (rad, in
+    /// [0, 2π), measured from the frame's first normal).
+    pub wall_coordinates: Vec<(f64, f64)>,
+    pub spec: TubeSpec,
+}
+
+impl TubeMesh {
+    /// Sweep the ring-meshed disk of `spec` along `line`.
+    pub fn sweep(line: &Centreline, spec: &TubeSpec) -> Result<TubeMesh, String> {
+        if spec.around < 3 || spec.rings < 1 || spec.along < 1 || !(spec.radius > 0.0) {
+            return Err(format!("a tube needs around ≥ 3, rings ≥ 1, along ≥ 1 and a positive radius (got {spec:?})"));
+        }
+        if line.points.len() < 2 || !(line.length() > 0.0) {
+            return Err("the centreline needs at least two distinct points".into());
+        }
+        let length = line.length();
+        let per_slice = 1 + spec.rings * spec.around;
+        let mut nodes = Vec::with_capacity(per_slice * (spec.along + 1));
+        // Rotation-minimizing frame: transport the normal from slice to slice.
+        let (_, t0) = line.at(0.0);
+        let helper = if t0[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+        let mut normal = unit(cross(cross(t0, helper), t0));
+        let mut wall_coordinates = Vec::new();
+        for k in 0..=spec.along {
+            let s = length * k as f64 / spec.along as f64;
+            let (centre, t) = line.at(s);
+            // Project the previous normal onto the plane of the new tangent.
+            normal = unit(sub(normal, scale(t, dot(normal, t))));
+            let binormal = cross(t, normal);
+            nodes.push(centre);
+            for r in 1..=spec.rings {
+                let rho = spec.radius * r as f64 / spec.rings as f64;
+                for a in 0..spec.around {
+                    let phi = 2.0 * PI * a as f64 / spec.around as f64;
+                    let offset = add(scale(normal, rho * phi.cos()), scale(binormal, rho * phi.sin()));
+                    nodes.push(add(centre, offset));
+                    if r == spec.rings {
+                        wall_coordinates.push((s, phi));
+                    }
+                }
+            }
+        }
+        let id = |k: usize, r: usize, a: usize| -> usize {
+            if r == 0 {
+                k * per_slice
+            } else {
+                k * per_slice + 1 + (r - 1) * spec.around + a % spec.around
+            }
+        };
+        // The section's triangles, counter-clockwise seen along the tangent.
+        let mut section: Vec<[(usize, usize); 3]> = Vec::new();
+        for a in 0..spec.around {
+            section.push([(0, 0), (1, a), (1, a + 1)]);
+        }
+        for r in 1..spec.rings {
+            for a in 0..spec.around {
+                section.push([(r, a), (r + 1, a), (r + 1, a + 1)]);
+                section.push([(r, a), (r + 1, a + 1), (r, a + 1)]);
+            }
+        }
+        let mut tets = Vec::new();
+        for k in 0..spec.along {
+            for tri in &section {
+                let bottom = tri.map(|(r, a)| id(k, r, a));
+                let top = tri.map(|(r, a)| id(k + 1, r, a));
+                tets.extend(split_prism(bottom, top));
+            }
+        }
+        for t in &mut tets {
+            if signed_volume(&nodes, *t) < 0.0 {
+                t.swap(2, 3);
+            }
+        }
+        let inlet = section.iter().map(|tri| {
+            let [a, b, c] = tri.map(|(r, a)| id(0, r, a));
+            [a, c, b] // outward normal: against the tangent
+        }).collect();
+        let outlet = section.iter().map(|tri| tri.map(|(r, a)| id(spec.along, r, a))).collect();
+        let mut wall = Vec::new();
+        let mut wall_nodes = Vec::new();
+        for k in 0..=spec.along {
+            for a in 0..spec.around {
+                wall_nodes.push(id(k, spec.rings, a));
+            }
+        }
+        for k in 0..spec.along {
+            for a in 0..spec.around {
+                let (p, q, r, s) = (id(k, spec.rings, a), id(k, spec.rings, a + 1), id(k + 1, spec.rings, a + 1), id(k + 1, spec.rings, a));
+                // Same diagonal as the prism split: from the lowest node number.
+                let m = p.min(q).min(r).min(s);
+                if m == p || m == r {
+                    wall.push([p, q, r]);
+                    wall.push([p, r, s]);
+                } else {
+                    wall.push([q, r, s]);
+                    wall.push([q, s, p]);
+                }
+            }
+        }
+        Ok(TubeMesh { nodes, tets, inlet, outlet, wall, wall_nodes, wall_coordinates, spec: spec.clone() })
+    }
+
+    pub fn volume(&self) -> f64 {
+        self.tets.iter().map(|t| signed_volume(&self.nodes, *t)).sum()
+    }
+
+    pub fn area(&self, triangles: &[[usize; 3]]) -> f64 {
+        triangles.iter().map(|t| 0.5 * norm(triangle_normal(&self.nodes, *t))).sum()
+    }
+
+    /// Wall nodes whose arc length is in [s0, s1] and angle in [a0, a1] (radians; a0 > a1
+    /// wraps through 0). Positions in `wall_nodes`.
+    pub fn wall_region(&self, s0: f64, s1: f64, a0: f64, a1: f64) -> Vec<usize> {
+        let in_angle = |a: f64| if a0 <= a1 { a0 <= a && a <= a1 } else { a >= a0 || a <= a1 };
+        self.wall_coordinates
+            .iter()
+            .enumerate()
+            .filter(|(_, &(s, a))| s0 - 1e-12 <= s && s <= s1 + 1e-12 && in_angle(a))
+            .map(|(i, _)| i)
+            .collect()
+    }
+
+    /// The wall nodes of the inlet ring and the outlet ring (positions in `wall_nodes`).
+    pub fn end_rings(&self) -> (Vec<usize>, Vec<usize>) {
+        let n = self.spec.around;
+        ((0..n).collect(), (self.wall_nodes.len() - n..self.wall_nodes.len()).collect())
+    }
+}
+
+/// Three tetrahedra filling the prism `bottom`–`top` (top[i] above bottom[i]); every quad
+/// face is cut from its lowest node.
+fn split_prism(b: [usize; 3], t: [usize; 3]) -> Vec<[usize; 4]> {
+    // Rotate so that the lowest node of the prism is on the bottom (swap roles if on top).
+    let all = [b[0], b[1], b[2], t[0], t[1], t[2]];
+    let lowest = (0..6).min_by_key(|&i| all[i]).unwrap();
+    let (b, t) = if lowest < 3 { (b, t) } else { (t, b) };
+    let i = (0..3).find(|&i| b[i] == all[lowest]).unwrap();
+    let (b0, b1, b2) = (b[i], b[(i + 1) % 3], b[(i + 2) % 3]);
+    let (t0, t1, t2) = (t[i], t[(i + 1) % 3], t[(i + 2) % 3]);
+    // The lowest node b0 takes the diagonals of both quads through it; the third quad
+    // (b1 b2 t2 t1) is cut from its own lowest node.
+    if b1.min(t2) < b2.min(t1) {
+        vec![[b0, b1, b2, t2], [b0, b1, t2, t1], [b0, t1, t2, t0]]
+    } else {
+        vec![[b0, b1, b2, t1], [b0, t1, b2, t2], [b0, t1, t2, t0]]
+    }
+}
+
+pub fn signed_volume(nodes: &[Point], t: [usize; 4]) -> f64 {
+    let (a, b, c, d) = (nodes[t[0]], nodes[t[1]], nodes[t[2]], nodes[t[3]]);
+    dot(sub(b, a), cross(sub(c, a), sub(d, a))) / 6.0
+}
+
+pub fn triangle_normal(nodes: &[Point], t: [usize; 3]) -> Point {
+    let (a, b, c) = (nodes[t[0]], nodes[t[1]], nodes[t[2]]);
+    cross(sub(b, a), sub(c, a))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> TubeSpec {
+        TubeSpec { radius: 0.5, around: 16, rings: 3, along: 20 }
+    }
+
+    /// Area of the regular polygon of the section.
+    fn polygon_area(s: &TubeSpec) -> f64 {
+        0.5 * s.around as f64 * s.radius * s.radius * (2.0 * PI / s.around as f64).sin()
+    }
+
+    #[test]
+    fn a_straight_tube_has_the_volume_and_wall_area_of_its_prism() {
+        let m = TubeMesh::sweep(&Centreline::straight(5.0), &spec()).unwrap();
+        assert!((m.volume() - polygon_area(&m.spec) * 5.0).abs() < 1e-12);
+        let perimeter = 2.0 * m.spec.around as f64 * 0.5 * (PI / m.spec.around as f64).sin();
+        assert!((m.area(&m.wall) - perimeter * 5.0).abs() < 1e-12);
+        assert!((m.area(&m.inlet) - polygon_area(&m.spec)).abs() < 1e-12);
+        assert_eq!(m.wall_nodes.len(), 21 * 16);
+        assert!(m.tets.iter().all(|t| signed_volume(&m.nodes, *t) > 0.0));
+    }
+
+    #[test]
+    fn the_boundary_is_closed_and_faces_outward() {
+        // Σ (outward normal × area) over a closed surface vanishes; the divergence theorem gives
+        // the volume from x·n.
+        let m = TubeMesh::sweep(&Centreline::arc(3.0, PI / 2.0, 40), &spec()).unwrap();
+        let mut total = [0.0; 3];
+        let mut flux = 0.0;
+        for t in m.inlet.iter().chain(&m.outlet).chain(&m.wall) {
+            let n = triangle_normal(&m.nodes, *t);
+            total = add(total, scale(n, 0.5));
+            let c = scale(add(add(m.nodes[t[0]], m.nodes[t[1]]), m.nodes[t[2]]), 1.0 / 3.0);
+            flux += dot(c, n) / 6.0;
+        }
+        assert!(norm(total) < 1e-10, "{total:?}");
+        assert!((flux - m.volume()).abs() < 1e-9 * m.volume(), "{flux} vs {}", m.volume());
+    }
+
+    #[test]
+    fn a_bend_has_pappus_volume_and_every_element_the_right_way_round() {
+        let line = Centreline::arc(3.0, PI / 2.0, 200);
+        let s = TubeSpec { along: 100, ..spec() };
+        let m = TubeMesh::sweep(&line, &s).unwrap();
+        // Pappus: section area × length of the centroid's path (the section is centred).
+        let expected = polygon_area(&s) * 3.0 * PI / 2.0;
+        assert!((m.volume() - expected).abs() < 1e-3 * expected, "{} vs {expected}", m.volume());
+        assert!(m.tets.iter().all(|t| signed_volume(&m.nodes, *t) > 0.0));
+    }
+
+    #[test]
+    fn the_mesh_is_conforming() {
+        // Every face of a tetrahedron is shared with exactly one other, or lies on the boundary.
+        use std::collections::HashMap;
+        let m = TubeMesh::sweep(&Centreline::arc(3.0, PI / 3.0, 30), &spec()).unwrap();
+        let mut faces: HashMap<[usize; 3], usize> = HashMap::new();
+        for t in &m.tets {
+            for f in [[t[0], t[1], t[2]], [t[0], t[1], t[3]], [t[0], t[2], t[3]], [t[1], t[2], t[3]]] {
+                let mut f = f;
+                f.sort();
+                *faces.entry(f).or_default() += 1;
+            }
+        }
+        assert!(faces.values().all(|&c| c <= 2));
+        let mut boundary: Vec<[usize; 3]> = faces.iter().filter(|(_, &c)| c == 1).map(|(f, _)| *f).collect();
+        let mut declared: Vec<[usize; 3]> = m.inlet.iter().chain(&m.outlet).chain(&m.wall).map(|t| {
+            let mut t = *t;
+            t.sort();
+            t
+        }).collect();
+        boundary.sort();
+        declared.sort();
+        assert_eq!(boundary, declared);
+    }
+
+    #[test]
+    fn quality_of_the_default_resolution_is_pinned() {
+        let m = TubeMesh::sweep(&Centreline::straight(5.0), &TubeSpec { radius: 0.5, around: 16, rings: 4, along: 40 }).unwrap();
+        let q = crate::quality::quality(&m.nodes, &m.tets);
+        assert_eq!(q.inverted, 0);
+        // The narrowest elements are those of the centre fan; pinned so that a change shows.
+        assert!((q.min_dihedral_deg - 18.5).abs() < 0.1, "{q}");
+    }
+
+    #[test]
+    fn wall_regions_select_by_arc_length_and_angle() {
+        let m = TubeMesh::sweep(&Centreline::straight(5.0), &spec()).unwrap();
+        let half = m.wall_region(0.0, 2.5, 0.0, 2.0 * PI);
+        assert_eq!(half.len(), 11 * 16);
+        let quarter = m.wall_region(0.0, 5.0, 7.0 * PI / 4.0, PI / 4.0);
+        assert_eq!(quarter.len(), 21 * 5, "wraps through 0: angles 7π/4 .. π/4 hold 5 of 16");
+        let (inlet, outlet) = m.end_rings();
+        assert!(inlet.iter().all(|&i| m.wall_coordinates[i].0 == 0.0));
+        assert!(outlet.iter().all(|&i| (m.wall_coordinates[i].0 - 5.0).abs() < 1e-12));
+    }
+}

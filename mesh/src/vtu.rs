@@ -1,0 +1,67 @@
+//! VTK XML unstructured grids (`.vtu`, ASCII), which ParaView and meshio read.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::tube::Point;
+
+/// Cells of one kind: tetrahedra (VTK type 10) or triangles (type 5).
+pub enum Cells<'a> {
+    Tetrahedra(&'a [[usize; 4]]),
+    Triangles(&'a [[usize; 3]]),
+}
+
+/// A named field: `components` values per point or per cell.
+pub struct Field<'a> {
+    pub name: &'a str,
+    pub components: usize,
+    pub values: &'a [f64],
+}
+
+fn data_array(out: &mut String, field: &Field) {
+    let _ = write!(out, "<DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"ascii\">", field.name, field.components);
+    for v in field.values {
+        let _ = write!(out, "{v:?} ");
+    }
+    out.push_str("</DataArray>\n");
+}
+
+/// Write `nodes` and `cells` with point and cell fields.
+pub fn write(path: &Path, nodes: &[Point], cells: Cells, point_data: &[Field], cell_data: &[Field]) -> std::io::Result<()> {
+    let (connectivity, per_cell, kind): (Vec<usize>, usize, u8) = match cells {
+        Cells::Tetrahedra(t) => (t.iter().flatten().copied().collect(), 4, 10),
+        Cells::Triangles(t) => (t.iter().flatten().copied().collect(), 3, 5),
+    };
+    let n_cells = connectivity.len() / per_cell;
+    for f in point_data {
+        assert_eq!(f.values.len(), f.components * nodes.len(), "point field {}", f.name);
+    }
+    for f in cell_data {
+        assert_eq!(f.values.len(), f.components * n_cells, "cell field {}", f.name);
+    }
+    let mut out = String::new();
+    out.push_str("<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n");
+    let _ = writeln!(out, "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{n_cells}\">", nodes.len());
+    out.push_str("<PointData>\n");
+    point_data.iter().for_each(|f| data_array(&mut out, f));
+    out.push_str("</PointData>\n<CellData>\n");
+    cell_data.iter().for_each(|f| data_array(&mut out, f));
+    out.push_str("</CellData>\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">");
+    for p in nodes {
+        let _ = write!(out, "{:?} {:?} {:?} ", p[0], p[1], p[2]);
+    }
+    out.push_str("</DataArray>\n</Points>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">");
+    for c in &connectivity {
+        let _ = write!(out, "{c} ");
+    }
+    out.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">");
+    for k in 1..=n_cells {
+        let _ = write!(out, "{} ", k * per_cell);
+    }
+    out.push_str("</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">");
+    for _ in 0..n_cells {
+        let _ = write!(out, "{kind} ");
+    }
+    out.push_str("</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
+    std::fs::write(path, out)
+}
