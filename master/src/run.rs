@@ -195,7 +195,7 @@ impl Runner {
         let acceleration = match c.acceleration {
             AccelerationKind::Constant => Acceleration::Constant(Constant { omega: c.omega }),
             AccelerationKind::Aitken => Acceleration::Aitken(Aitken::new(c.omega)),
-            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter).with_fields(fields.iter().map(|f| f.range.clone()).collect())),
+            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter).with_max_columns(c.max_columns).with_fields(fields.iter().map(|f| f.range.clone()).collect())),
         };
 
         let mut components = Vec::new();

@@ -147,6 +147,9 @@ pub struct CouplingSpec {
     /// IQN-ILS: how many past time steps' columns are reused.
     #[serde(default)]
     pub reuse: usize,
+    /// IQN-ILS: at most this many columns in the least-squares problem, newest first.
+    #[serde(default = "fifty")]
+    pub max_columns: usize,
     /// IQN-ILS: QR filter; a column whose new direction is below `filter` times its norm is dropped (default 1e-3).
     #[serde(default = "filter")]
     pub filter: f64,

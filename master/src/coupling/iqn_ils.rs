@@ -25,6 +25,9 @@ pub struct IqnIls {
     pub initial_omega: f64,
     /// Past time steps whose columns are reused.
     pub reuse: usize,
+    /// At most this many columns enter the least-squares problem, newest first (preCICE's
+    /// max-used-iterations); it bounds the O(k² n) cost of an iteration.
+    pub max_columns: usize,
     pub filter: f64,
     /// This step's columns (Δr, ΔH), newest first.
     columns: Vec<(Vec<f64>, Vec<f64>)>,
@@ -40,7 +43,12 @@ pub struct IqnIls {
 
 impl IqnIls {
     pub fn new(initial_omega: f64, reuse: usize, filter: f64) -> Self {
-        IqnIls { initial_omega, reuse, filter, columns: Vec::new(), past: VecDeque::new(), previous: None, last_rank: 0, fields: Vec::new(), weights: Vec::new() }
+        IqnIls { initial_omega, reuse, max_columns: 50, filter, columns: Vec::new(), past: VecDeque::new(), previous: None, last_rank: 0, fields: Vec::new(), weights: Vec::new() }
+    }
+
+    pub fn with_max_columns(mut self, max_columns: usize) -> Self {
+        self.max_columns = max_columns.max(1);
+        self
     }
 
     /// The interface fields, each scaled on its own in the least-squares problem.
@@ -85,7 +93,7 @@ impl IqnIls {
         }
         self.previous = Some((r.clone(), x_tilde.to_vec()));
 
-        let all: Vec<&(Vec<f64>, Vec<f64>)> = self.columns.iter().chain(self.past.iter().flatten()).collect();
+        let all: Vec<&(Vec<f64>, Vec<f64>)> = self.columns.iter().chain(self.past.iter().flatten()).take(self.max_columns).collect();
         match least_squares(&all, &r, &self.weights, self.filter) {
             Some((alpha, kept)) => {
                 self.last_rank = kept.len();
