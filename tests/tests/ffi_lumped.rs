@@ -425,3 +425,17 @@ fn inflow_table_mode_reproduces_the_half_sine() {
         }
     }
 }
+
+#[test]
+fn a_malformed_packaging_config_gives_null_and_says_what_is_wrong() {
+    // A private copy: other tests of this binary use the shared unpacked fluid-1d.
+    let file = tests::target_dir().join("fmu/fluid-1d.fmu");
+    let f = Fmu::unpack(&file, &tests::unpack_dir("fluid-1d-bad-config")).unwrap();
+    for (config, needle) in [("nodes = 1\n", "nodes = 1"), ("nodez = 10\n", "unknown field `nodez`"), ("probes = [99.0]\n", "outside the tube")] {
+        std::fs::write(f.dir.join("resources/config.toml"), config).unwrap();
+        let e = f.instantiate("bad-config", false, false).err().expect("refused");
+        assert!(e.messages.iter().any(|m| m.contains("config.toml") && m.contains(needle)), "{config}: {e}");
+    }
+    std::fs::remove_file(f.dir.join("resources/config.toml")).unwrap();
+    assert!(f.instantiate("default-config", false, false).is_ok());
+}
