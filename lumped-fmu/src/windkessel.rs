@@ -228,6 +228,13 @@ mod tests {
     }
 
     #[test]
+    fn a_resistance_is_ohms_law() {
+        let r = Resistance { r: 731.06, pd: -10.0 };
+        assert_eq!(r.pressure(2.0), -10.0 + 2.0 * 731.06);
+        assert_eq!(r.dp_dq(), 731.06);
+    }
+
+    #[test]
     fn step_map_derivatives_match_finite_differences() {
         let h = 2e-3;
         let fd = |f: &dyn Fn(f64) -> f64| (f(10.0 + 1e-4) - f(10.0 - 1e-4)) / 2e-4;

@@ -439,3 +439,44 @@ fn a_malformed_packaging_config_gives_null_and_says_what_is_wrong() {
     std::fs::remove_file(f.dir.join("resources/config.toml")).unwrap();
     assert!(f.instantiate("default-config", false, false).is_ok());
 }
+
+#[test]
+fn heart_motion_passes_through_its_table_with_consistent_rates() {
+    let f = fmu("heart-motion");
+    let table = std::fs::read_to_string(f.dir.join("resources/heart-motion.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = table
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("phase"))
+        .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 10, "ten phases");
+    let period = 60.0 / 67.0;
+    let names: Vec<String> = (1..=3).map(|i| format!("root.translation[{i}]")).chain((1..=3).map(|i| format!("root.rotation[{i}]"))).collect();
+    let rates: Vec<String> = (1..=3).map(|i| format!("root.translation_rate[{i}]")).chain((1..=3).map(|i| format!("root.rotation_rate[{i}]"))).collect();
+    let vr = |n: &String| f.real_vr(n).unwrap();
+    let (vrs, rate_vrs): (Vec<u32>, Vec<u32>) = (names.iter().map(vr).collect(), rates.iter().map(vr).collect());
+    // Step to each phase of the second cycle (periodicity) and read the motion there.
+    let s = ready(&f, "heart", &[]);
+    let h = period / 1000.0;
+    let mut values = Vec::new();
+    for k in 0..2000 {
+        s.do_step(k as f64 * h, h).unwrap();
+        let (mut v, mut r) = (vec![0.0; 6], vec![0.0; 6]);
+        s.get_real(&vrs, &mut v).unwrap();
+        s.get_real(&rate_vrs, &mut r).unwrap();
+        values.push((v, r));
+    }
+    for (j, row) in rows.iter().enumerate() {
+        let k = 1000 + (row[0] * 1000.0).round() as usize - 1; // after step k the time is (k+1) h
+        for c in 0..6 {
+            assert!((values[k].0[c] - row[c + 1]).abs() < 1e-9, "phase {j}, {}: {} vs {}", names[c], values[k].0[c], row[c + 1]);
+        }
+    }
+    // Rates: the derivative of the (Fourier) interpolant, against central differences.
+    for k in [1100, 1333, 1777] {
+        for c in 0..6 {
+            let fd = (values[k + 1].0[c] - values[k - 1].0[c]) / (2.0 * h);
+            assert!((values[k].1[c] - fd).abs() < 1e-3 * (1.0 + fd.abs()), "{}: {} vs {fd}", rates[c], values[k].1[c]);
+        }
+    }
+}
