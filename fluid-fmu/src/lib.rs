@@ -3,6 +3,7 @@
 
 pub mod fmu;
 pub mod one_d;
+pub mod three_d;
 
 /// The fluid components, for packaging.
 pub fn components() -> Vec<fmi::describe::Component> {
