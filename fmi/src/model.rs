@@ -1,7 +1,7 @@
 //! What a component implements to become an FMU: a small model interface. The glue in this
 //! crate does the rest (entry points, state machine, checks, logging, FMU states).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use model_description::table::{IntegerVar, RealVar, RealVec, StringVar, Value, VariableTable};
 use model_description::{BaseType, ModelInfo};
@@ -129,10 +129,6 @@ impl Context {
         let text = std::fs::read_to_string(&path)
             .map_err(|e| ModelError::Resource { path: path.clone(), message: e.to_string() })?;
         Ok((path, text))
-    }
-
-    pub fn resources_dir(&self) -> Option<&Path> {
-        self.resources.as_deref()
     }
 }
 

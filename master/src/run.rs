@@ -503,12 +503,14 @@ impl Runner {
         let at = At { step, t, iteration: 0 };
         for p in &self.outputs {
             let comp = &mut self.components[p.component];
-            let mut values = vec![0.0; p.vrs.len()];
-            comp.timed(|s| s.get_real(&p.vrs, &mut values).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+            // Read straight into the row, which keeps its capacity from step to step.
+            let start = row.len();
+            row.resize(start + p.vrs.len(), 0.0);
+            let values = &mut row[start..];
+            comp.timed(|s| s.get_real(&p.vrs, values).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
             if let Some(k) = values.iter().position(|v| !v.is_finite()) {
                 return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} after step {} (t = {t})", p.name, k + 1, comp.name, values[k], at.step)));
             }
-            row.extend(values);
         }
         Ok(())
     }

@@ -23,8 +23,7 @@ pub struct FieldResidual {
 
 impl Field {
     pub fn residual(&self, x: &[f64], x_tilde: &[f64]) -> FieldResidual {
-        let r: Vec<f64> = x_tilde[self.range.clone()].iter().zip(&x[self.range.clone()]).map(|(a, b)| a - b).collect();
-        let absolute = norm(&r);
+        let absolute = x_tilde[self.range.clone()].iter().zip(&x[self.range.clone()]).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
         let scale = norm(&x_tilde[self.range.clone()]);
         FieldResidual { absolute, relative: if scale > 0.0 { absolute / scale } else { absolute } }
     }

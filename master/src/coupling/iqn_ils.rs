@@ -34,8 +34,6 @@ pub struct IqnIls {
     /// Columns of past steps, newest step first.
     past: VecDeque<Vec<(Vec<f64>, Vec<f64>)>>,
     previous: Option<(Vec<f64>, Vec<f64>)>,
-    /// Columns kept after filtering in the last update (for diagnostics).
-    pub last_rank: usize,
     /// Interface fields (ranges of the vector) and this step's row weights.
     fields: Vec<std::ops::Range<usize>>,
     weights: Vec<f64>,
@@ -43,7 +41,7 @@ pub struct IqnIls {
 
 impl IqnIls {
     pub fn new(initial_omega: f64, reuse: usize, filter: f64) -> Self {
-        IqnIls { initial_omega, reuse, max_columns: 50, filter, columns: Vec::new(), past: VecDeque::new(), previous: None, last_rank: 0, fields: Vec::new(), weights: Vec::new() }
+        IqnIls { initial_omega, reuse, max_columns: 50, filter, columns: Vec::new(), past: VecDeque::new(), previous: None, fields: Vec::new(), weights: Vec::new() }
     }
 
     pub fn with_max_columns(mut self, max_columns: usize) -> Self {
@@ -96,7 +94,6 @@ impl IqnIls {
         let all: Vec<&(Vec<f64>, Vec<f64>)> = self.columns.iter().chain(self.past.iter().flatten()).take(self.max_columns).collect();
         match least_squares(&all, &r, &self.weights, self.filter) {
             Some((alpha, kept)) => {
-                self.last_rank = kept.len();
                 out.copy_from_slice(x_tilde);
                 for (a, &k) in alpha.iter().zip(&kept) {
                     for (o, w) in out.iter_mut().zip(&all[k].1) {
@@ -105,7 +102,6 @@ impl IqnIls {
                 }
             }
             None => {
-                self.last_rank = 0;
                 for ((o, xi), ri) in out.iter_mut().zip(x).zip(&r) {
                     *o = xi + self.initial_omega * ri;
                 }
