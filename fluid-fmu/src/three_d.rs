@@ -202,13 +202,18 @@ mod tests {
     #[test]
     fn poiseuille_pressure_gradient_and_centreline_velocity() {
         // Measured (release): 16x4x16: gradient +1.608e-2, centreline +2.883e-2; 32x6x32:
-        // gradient +1.208e-3, centreline +1.473e-2; 48x8x48 (not run here, 100 s): gradient
-        // +9.9e-5, centreline +9.2e-3. The centreline error includes the polygon section's.
+        // gradient +1.208e-3, centreline +1.473e-2; 48x8x48 (about 100 s, run with
+        // FSI_POISEUILLE_FINE=1): gradient +9.9e-5, centreline +9.2e-3. The centreline error
+        // includes the polygon section's.
         let coarse = poiseuille(16, 4, 16);
         let fine = poiseuille(32, 6, 32);
         eprintln!("Poiseuille: 16x4x16 {:+.3e} {:+.3e}, 32x6x32 {:+.3e} {:+.3e} (pressure gradient, centreline velocity)", coarse.0, coarse.1, fine.0, fine.1);
         assert!(fine.0.abs() < 0.01, "pressure gradient error {}", fine.0);
         assert!(fine.1.abs() < 0.02, "centreline velocity error {}", fine.1);
         assert!(fine.0.abs() < coarse.0.abs() / 4.0, "the gradient error falls at least as h²");
+        if std::env::var_os("FSI_POISEUILLE_FINE").is_some() {
+            let finest = poiseuille(48, 8, 48);
+            eprintln!("Poiseuille: 48x8x48 {:+.3e} {:+.3e}", finest.0, finest.1);
+        }
     }
 }
