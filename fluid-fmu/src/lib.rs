@@ -1,11 +1,14 @@
 //! Blood flow. The 1D model (`one_d`) pairs with the ring wall for straight vessels; its FMI
-//! adapter is in `fmu`.
+//! adapter is in `fmu`. The 3D model (`three_d`, with `inlet_profile`) is Navier–Stokes on a
+//! tube mesh; its adapter is `fmu_3d`.
 
 pub mod fmu;
+pub mod fmu_3d;
+pub mod inlet_profile;
 pub mod one_d;
 pub mod three_d;
 
 /// The fluid components, for packaging.
 pub fn components() -> Vec<fmi::describe::Component> {
-    vec![fmi::component!("fluid-1d", "fluid-1d", fmu::Fluid1dFmu, "", &[])]
+    vec![fmi::component!("fluid-1d", "fluid-1d", fmu::Fluid1dFmu, "", &[]), fmi::component!("fluid-3d", "fluid-3d", fmu_3d::Fluid3dFmu, "", &[])]
 }

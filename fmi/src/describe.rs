@@ -18,6 +18,8 @@ pub struct Component {
     /// From the text of the component's config.toml (empty: its default).
     pub model_description: fn(&str) -> Result<ModelDescription, String>,
     pub documentation: fn(&str) -> Result<String, String>,
+    /// Resource files generated from the config text.
+    pub generated_resources: fn(&str) -> Result<Vec<(String, Vec<u8>)>, String>,
 }
 
 /// A [`Component`] entry for a model type.
@@ -31,6 +33,7 @@ macro_rules! component {
             resources: $resources,
             model_description: $crate::describe::model_description::<$model>,
             documentation: $crate::describe::documentation_html::<$model>,
+            generated_resources: $crate::describe::generated_resources::<$model>,
         }
     };
 }
@@ -46,6 +49,12 @@ pub fn table<M: Model>(config: &M::Config) -> VariableTable {
 pub fn model_description<M: Model>(config: &str) -> Result<ModelDescription, String> {
     let config: M::Config = crate::model::parse_config(config)?;
     build(&M::info(), &table::<M>(&config)).map_err(|e: BuildError| e.to_string())
+}
+
+/// The resource files a model generates from the config text `config`.
+pub fn generated_resources<M: Model>(config: &str) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let config: M::Config = crate::model::parse_config(config)?;
+    M::generated_resources(&config)
 }
 
 fn escape(s: &str) -> String {

@@ -184,6 +184,11 @@ pub trait Model: Sized + Send + 'static {
     fn do_step(&mut self, vars: &Self::Vars, io: &mut Io, step: Step) -> Result<(), ModelError>;
     fn save(&self) -> Self::State;
     fn restore(&mut self, state: &Self::State);
+    /// Files that packaging generates from the config into `resources/` (the wall mesh that
+    /// fluid and wall share, say): (file name, contents).
+    fn generated_resources(_config: &Self::Config) -> Result<Vec<(String, Vec<u8>)>, String> {
+        Ok(Vec::new())
+    }
     /// ∂unknown/∂known at the current communication point, for an output and an input.
     fn directional_derivative(&self, _vars: &Self::Vars, _io: &Io, unknown: RealVar, known: RealVar) -> Result<f64, ModelError> {
         Err(ModelError::Unsupported(format!(

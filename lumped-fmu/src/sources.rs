@@ -37,6 +37,16 @@ impl HalfSineInflow {
             0.0
         }
     }
+
+    /// dQ/dt (one-sided at the kinks: the systolic slope at their start, 0 in diastole).
+    pub fn flow_rate(&self, t: f64) -> f64 {
+        let s = t.rem_euclid(self.period);
+        if s < self.systole {
+            self.q_max * PI / self.systole * (PI * s / self.systole).cos()
+        } else {
+            0.0
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -283,3 +283,20 @@ pub fn default_fmu_dir() -> PathBuf {
         }
     }
 }
+
+/// Components that declare a String parameter `output_dir` (for files of their own, such as
+/// VTU snapshots) and whose scene does not set it write into `<run dir>/<component>`.
+pub fn set_output_dirs(bound: &mut Bound, run_dir: &std::path::Path) {
+    for c in &mut bound.components {
+        let Some((_, v)) = c.fmu.model_description.variable("output_dir") else { continue };
+        if v.causality() != Causality::Parameter || v.base_type() != Some(BaseType::String) {
+            continue;
+        }
+        let vr = v.value_reference;
+        let set = c.parameters.iter().any(|p| matches!(p, Parameter::String(r, _) if *r == vr));
+        if !set {
+            let dir = run_dir.join(&c.name);
+            c.parameters.push(Parameter::String(vr, dir.to_string_lossy().into_owned()));
+        }
+    }
+}

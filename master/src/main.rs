@@ -108,7 +108,8 @@ fn run_command(scene: Option<PathBuf>, out: Option<PathBuf>, checkpoint_every: O
     if restart.is_some() && !args.set.is_empty() {
         return Err("--set cannot be combined with --restart: the run continues with the scene it started with".into());
     }
-    let (loaded, bound) = load_and_bind(&scene_path, &args)?;
+    let (loaded, mut bound) = load_and_bind(&scene_path, &args)?;
+    bind::set_output_dirs(&mut bound, &out_dir);
     if checkpoint_every.is_some() {
         if let Some(c) = bound.components.iter().find(|c| !c.can_serialize_state()) {
             return Err(format!("--checkpoint-every: component '{}' cannot serialize its state (canSerializeFMUstate is false)", c.name));

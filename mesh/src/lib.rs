@@ -3,6 +3,7 @@
 //! centreline, with named regions and the wall's node order; quality; VTU output.
 
 pub mod axial;
+pub mod geometry;
 pub mod quality;
 pub mod tube;
 pub mod vtu;

@@ -118,7 +118,18 @@ pub struct TubeMesh {
     /// For each wall node: arc length along the centreline and angle around it (rad, in
     /// [0, 2π), measured from the frame's first normal).
     pub wall_coordinates: Vec<(f64, f64)>,
+    /// Each slice's centre, unit tangent and arc length (`along + 1` slices).
+    pub slices: Vec<Slice>,
     pub spec: TubeSpec,
+}
+
+/// A cross-section of the swept tube: its centre node's position, the centreline's unit
+/// tangent there, and its arc length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slice {
+    pub centre: Point,
+    pub tangent: Point,
+    pub s: f64,
 }
 
 impl TubeMesh {
@@ -138,9 +149,11 @@ impl TubeMesh {
         let helper = if t0[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
         let mut normal = unit(cross(cross(t0, helper), t0));
         let mut wall_coordinates = Vec::new();
+        let mut slices = Vec::with_capacity(spec.along + 1);
         for k in 0..=spec.along {
             let s = length * k as f64 / spec.along as f64;
             let (centre, t) = line.at(s);
+            slices.push(Slice { centre, tangent: t, s });
             // Project the previous normal onto the plane of the new tangent.
             normal = unit(sub(normal, scale(t, dot(normal, t))));
             let binormal = cross(t, normal);
@@ -214,7 +227,7 @@ impl TubeMesh {
                 }
             }
         }
-        Ok(TubeMesh { nodes, tets, inlet, outlet, wall, wall_nodes, wall_coordinates, spec: spec.clone() })
+        Ok(TubeMesh { nodes, tets, inlet, outlet, wall, wall_nodes, wall_coordinates, slices, spec: spec.clone() })
     }
 
     pub fn volume(&self) -> f64 {
@@ -235,6 +248,39 @@ impl TubeMesh {
             .filter(|(_, &(s, a))| s0 - 1e-12 <= s && s <= s1 + 1e-12 && in_angle(a))
             .map(|(i, _)| i)
             .collect()
+    }
+
+    /// Nodes per cross-section: the centre, then `rings` rings of `around`.
+    pub fn per_slice(&self) -> usize {
+        1 + self.spec.rings * self.spec.around
+    }
+
+    /// The centre node of slice k.
+    pub fn centre_node(&self, k: usize) -> usize {
+        k * self.per_slice()
+    }
+
+    /// The section triangles of slice k, counter-clockwise seen along the tangent (their
+    /// normal is the tangent, the direction of positive flow).
+    pub fn section(&self, k: usize) -> Vec<[usize; 3]> {
+        let shift = (self.spec.along - k) * self.per_slice();
+        self.outlet.iter().map(|t| t.map(|i| i - shift)).collect()
+    }
+
+    /// The slice nearest to arc length s.
+    pub fn nearest_slice(&self, s: f64) -> usize {
+        let ds = self.slices[self.spec.along].s / self.spec.along as f64;
+        ((s / ds).round().max(0.0) as usize).min(self.spec.along)
+    }
+
+    /// The wall triangles in wall-node numbering (positions in `wall_nodes`): the interface
+    /// mesh that fluid and wall share.
+    pub fn wall_surface(&self) -> Vec<[usize; 3]> {
+        let mut position = vec![usize::MAX; self.nodes.len()];
+        for (k, &n) in self.wall_nodes.iter().enumerate() {
+            position[n] = k;
+        }
+        self.wall.iter().map(|t| t.map(|i| position[i])).collect()
     }
 
     /// The wall nodes of the inlet ring and the outlet ring (positions in `wall_nodes`).

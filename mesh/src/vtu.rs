@@ -28,6 +28,11 @@ fn data_array(out: &mut String, field: &Field) {
 
 /// Write `nodes` and `cells` with point and cell fields.
 pub fn write(path: &Path, nodes: &[Point], cells: Cells, point_data: &[Field], cell_data: &[Field]) -> std::io::Result<()> {
+    std::fs::write(path, to_string(nodes, cells, point_data, cell_data))
+}
+
+/// The VTU text of `nodes` and `cells` with point and cell fields.
+pub fn to_string(nodes: &[Point], cells: Cells, point_data: &[Field], cell_data: &[Field]) -> String {
     let (connectivity, per_cell, kind): (Vec<usize>, usize, u8) = match cells {
         Cells::Tetrahedra(t) => (t.iter().flatten().copied().collect(), 4, 10),
         Cells::Triangles(t) => (t.iter().flatten().copied().collect(), 3, 5),
@@ -63,5 +68,5 @@ pub fn write(path: &Path, nodes: &[Point], cells: Cells, point_data: &[Field], c
         let _ = write!(out, "{kind} ");
     }
     out.push_str("</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
-    std::fs::write(path, out)
+    out
 }

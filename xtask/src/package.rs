@@ -114,6 +114,10 @@ pub fn package(c: &Component, config: &str, path: &Path) -> Result<PathBuf> {
         zip.start_file(format!("resources/{r}"), deflate)?;
         zip.write_all(&fs::read(&src).with_context(|| format!("reading {}", src.display()))?)?;
     }
+    for (name, bytes) in (c.generated_resources)(config).map_err(|e| anyhow!("{}: {e}", c.name))? {
+        zip.start_file(format!("resources/{name}"), deflate)?;
+        zip.write_all(&bytes)?;
+    }
     if !config.trim().is_empty() {
         zip.start_file("resources/config.toml", deflate)?;
         zip.write_all(config.as_bytes())?;

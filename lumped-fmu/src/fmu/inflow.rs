@@ -13,6 +13,7 @@ use crate::sources::HalfSineInflow;
 #[derive(Clone)]
 pub struct Vars {
     flow: RealVar,
+    flow_rate: RealVar,
     cardiac_output: RealVar,
     heart_rate: RealVar,
     systolic_fraction: RealVar,
@@ -44,6 +45,15 @@ impl Inflow {
             Waveform::Table(s) => s.eval(t).0,
         }
     }
+
+    fn flow_rate(&self, t: f64) -> f64 {
+        let w = 2.0 * std::f64::consts::PI;
+        match &self.waveform {
+            Waveform::HalfSine(h) => h.flow_rate(t),
+            Waveform::Sine { amplitude, frequency, .. } => amplitude * w * frequency * (w * frequency * t).cos(),
+            Waveform::Table(s) => s.eval(t).1,
+        }
+    }
 }
 
 impl Source for Inflow {
@@ -64,12 +74,13 @@ impl Source for Inflow {
          (trigonometric interpolation, which needs equally spaced phases). The shipped <code>inflow.csv</code> is the \
          default half-sine sampled at 64 phases.</p>\
          <p><b>mode = 2</b>: a sinusoid, <code>Q = mean + amplitude sin(2&pi; frequency t)</code> (the inlet of the preCICE 1D elastic tube).</p>\
-         <p>The output is evaluated exactly at each communication point; there is no integration error.</p>"
+         <p>The outputs, the flow and its time derivative <code>flow_rate</code>, are evaluated exactly at each communication point; there is no integration error.</p>"
     }
 
     fn declare(t: &mut VariableTable) -> Vars {
         Vars {
             flow: t.output("flow", "cm3/s", Feedthrough::None, "Inflow at the communication point"),
+            flow_rate: t.output("flow_rate", "cm3/s2", Feedthrough::None, "dQ/dt at the communication point (for a Womersley inlet profile)"),
             cardiac_output: t.parameter("cardiac_output", "cm3/s", 5000.0 / 60.0, Range::POSITIVE, "Mean flow over a cycle (mode 0)"),
             heart_rate: t.parameter("heart_rate", "", 67.0, Range::POSITIVE, "Heart rate in beats per minute; the period is 60/heart_rate s"),
             systolic_fraction: t.parameter(
@@ -105,5 +116,6 @@ impl Source for Inflow {
 
     fn write(&self, v: &Vars, t: f64, io: &mut Io) {
         io.set(v.flow, self.flow(t));
+        io.set(v.flow_rate, self.flow_rate(t));
     }
 }

@@ -1,0 +1,268 @@
+//! The 3D fluid as an FMU, on a tube meshed from its config (resources/config.toml, the wall's
+//! geometry too). The wall mesh both components share is in resources/wall-mesh.vtu.
+//!
+//! Inputs: `wall.velocity[3N]` (x, y, z per wall node, in the wall mesh's order),
+//! `inlet.flow`, `inlet.flow_rate` (dQ/dt, read by the Womersley profile only),
+//! `outlet.pressure`. Outputs: `wall.force[3N]`, `outlet.flow`, `inlet.pressure` (mean over
+//! the inlet), and per probe the section's mean pressure, flow and centreline velocity.
+
+use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
+use fmi::model_description::ModelInfo;
+use fmi::{Context, Io, Model, ModelError, Step};
+use mesh::geometry::TubeGeometry;
+use mesh::tube::TubeMesh;
+use mesh::vtu::{self, Cells, Field};
+
+use crate::inlet_profile::{InletProfile, Profile};
+use crate::three_d::{Boundaries, NavierStokes, NsParams, NsState, Point};
+
+pub type Fluid3dConfig = TubeGeometry;
+
+#[derive(Clone)]
+pub struct Vars {
+    config: Fluid3dConfig,
+    wall_velocity: RealVec,
+    inlet_flow: RealVar,
+    inlet_flow_rate: RealVar,
+    outlet_pressure: RealVar,
+    wall_force: RealVec,
+    outlet_flow: RealVar,
+    inlet_pressure: RealVar,
+    probe_pressure: Vec<RealVar>,
+    probe_flow: Vec<RealVar>,
+    probe_velocity: Vec<RealVar>,
+    rho: RealVar,
+    mu: RealVar,
+    backflow: RealVar,
+    profile: IntegerVar,
+    womersley_frequency: RealVar,
+    womersley_mean: RealVar,
+    initial: IntegerVar,
+    snapshot_interval: RealVar,
+    output_dir: StringVar,
+}
+
+/// What an FMU state holds: the solver's fields and the time of the last snapshot.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Fluid3dState {
+    ns: NsState,
+    snapshots: u64,
+}
+
+pub struct Fluid3dFmu {
+    mesh: TubeMesh,
+    ns: NavierStokes,
+    inlet: InletProfile,
+    /// Velocities given on the Dirichlet nodes: the wall nodes, then the inlet's others.
+    given: Vec<Point>,
+    probe_slices: Vec<usize>,
+    probe_sections: Vec<Vec<[usize; 3]>>,
+    snapshot_interval: f64,
+    output_dir: Option<std::path::PathBuf>,
+    snapshots: u64,
+}
+
+impl Fluid3dFmu {
+    fn write_all_outputs(&self, v: &Vars, io: &mut Io) {
+        let force = io.slice_mut(v.wall_force);
+        for (d, r) in self.ns.state.reaction.iter().take(self.mesh.wall_nodes.len()).enumerate() {
+            for c in 0..3 {
+                force[3 * d + c] = -r[c];
+            }
+        }
+        io.set(v.outlet_flow, self.ns.traction_flux(0));
+        io.set(v.inlet_pressure, self.ns.mean_pressure(&self.mesh.inlet));
+        for (k, &slice) in self.probe_slices.iter().enumerate() {
+            let section = &self.probe_sections[k];
+            io.set(v.probe_pressure[k], self.ns.mean_pressure(section));
+            io.set(v.probe_flow[k], self.ns.flux(section));
+            let u = self.ns.state.u[self.mesh.centre_node(slice)];
+            let t = self.mesh.slices[slice].tangent;
+            io.set(v.probe_velocity[k], u[0] * t[0] + u[1] * t[1] + u[2] * t[2]);
+        }
+    }
+
+    fn snapshot(&self, k: u64) -> Result<(), ModelError> {
+        let Some(dir) = &self.output_dir else { return Ok(()) };
+        let n = self.mesh.nodes.len();
+        let velocity: Vec<f64> = self.ns.state.u.iter().flatten().copied().collect();
+        let mut force = vec![0.0; 3 * n];
+        for (d, &i) in self.mesh.wall_nodes.iter().enumerate() {
+            for c in 0..3 {
+                force[3 * i + c] = -self.ns.state.reaction[d][c];
+            }
+        }
+        let fields = [
+            Field { name: "velocity", components: 3, values: &velocity },
+            Field { name: "pressure", components: 1, values: &self.ns.state.p },
+            Field { name: "wall_force", components: 3, values: &force },
+        ];
+        let path = dir.join(format!("fluid-3d-{k:05}.vtu"));
+        vtu::write(&path, &self.mesh.nodes, Cells::Tetrahedra(&self.mesh.tets), &fields, &[])
+            .map_err(|e| ModelError::Resource { path: path.clone(), message: format!("cannot write the snapshot: {e}") })
+    }
+}
+
+impl Model for Fluid3dFmu {
+    type Config = Fluid3dConfig;
+    type Vars = Vars;
+    type State = Fluid3dState;
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "fluid-3d".into(),
+            model_identifier: "fluid_3d".into(),
+            description: "3D incompressible Navier-Stokes (P1-P1, BDF2) in a tube, the wall velocity given".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            provides_directional_derivative: false,
+            default_experiment: Some((0.0, 0.05, 1e-3)),
+        }
+    }
+
+    fn documentation() -> &'static str {
+        "<p>Incompressible Navier&ndash;Stokes, <code>&rho;(&part;u/&part;t + u&middot;&nabla;u) &minus; &mu;&Delta;u + &nabla;p = 0</code>, \
+         <code>&nabla;&middot;u = 0</code>, on a fixed tetrahedral mesh of a tube (the coupled momentum method's fluid: \
+         small wall displacements, the wall velocity imposed on the wall nodes).</p>\
+         <p>P1&ndash;P1 with PSPG and SUPG stabilization, BDF2 in time with the convecting velocity extrapolated, one sparse LU per step \
+         (the symbolic factorization computed once; a step repeated from the same state, as in coupling subiterations, only solves).</p>\
+         <p>Inlet: the flow <code>inlet.flow</code> with a flat (0), parabolic (1) or Womersley (2) profile, scaled so that the discrete \
+         flux is exactly the flow. The Womersley profile is that of <code>womersley_mean</code> plus one harmonic of frequency \
+         <code>womersley_frequency</code>, whose phase comes from <code>inlet.flow</code> and <code>inlet.flow_rate</code>.</p>\
+         <p>Outlet: the pressure <code>outlet.pressure</code> from a lumped model, as the traction &mu;&part;u/&part;n &minus; pn = &minus;P n, with \
+         backflow stabilization &beta;&rho;(u&middot;n)<sub>&minus;</sub>u where flow enters (&beta; = <code>backflow</code>).</p>\
+         <p><code>wall.force</code> is the consistent nodal force of the blood on each wall node: minus the residual of the node's momentum \
+         equations with the solved fields. Its sum is the wall integral of the traction. At the two end rings it includes the node's share \
+         of the inlet or outlet section.</p>\
+         <p>With <code>snapshot_interval</code> &gt; 0 and <code>output_dir</code> set (the master sets it to the run directory), \
+         VTU files of velocity, pressure and wall force are written there at that interval.</p>"
+    }
+
+    fn declare(t: &mut VariableTable, config: &Fluid3dConfig) -> Vars {
+        let mesh = config.mesh().expect("the geometry was checked when the config was read");
+        let n = mesh.wall_nodes.len();
+        let probes = config.probes.len();
+        Vars {
+            config: config.clone(),
+            wall_velocity: t.input_vec("wall.velocity", 3 * n, "cm/s", 0.0, "Wall velocity, x y z per wall node"),
+            inlet_flow: t.input("inlet.flow", "cm3/s", 0.0, "Flow entering through the inlet"),
+            inlet_flow_rate: t.input("inlet.flow_rate", "cm3/s2", 0.0, "dQ/dt of the inlet flow (Womersley profile only)"),
+            outlet_pressure: t.input("outlet.pressure", "dyn/cm2", 0.0, "Outlet pressure, from the lumped outlet"),
+            wall_force: t.output_vec("wall.force", 3 * n, "dyn", Feedthrough::None, "Force of the blood on each wall node, x y z"),
+            outlet_flow: t.output("outlet.flow", "cm3/s", Feedthrough::None, "Flow leaving through the outlet"),
+            inlet_pressure: t.output("inlet.pressure", "dyn/cm2", Feedthrough::None, "Mean pressure over the inlet"),
+            probe_pressure: (1..=probes).map(|k| t.output(&format!("probe[{k}].pressure"), "dyn/cm2", Feedthrough::None, "Mean pressure over the probe's section")).collect(),
+            probe_flow: (1..=probes).map(|k| t.output(&format!("probe[{k}].flow"), "cm3/s", Feedthrough::None, "Flow through the probe's section")).collect(),
+            probe_velocity: (1..=probes).map(|k| t.output(&format!("probe[{k}].velocity"), "cm/s", Feedthrough::None, "Axial velocity at the section's centre")).collect(),
+            rho: t.parameter("rho", "g/cm3", 1.06, Range::POSITIVE, "Blood density"),
+            mu: t.parameter("mu", "P", 0.04, Range::POSITIVE, "Blood viscosity"),
+            backflow: t.parameter("backflow", "", 0.2, Range::closed(0.0, 1.0), "Backflow stabilization coefficient beta at the outlet"),
+            profile: t.integer_parameter("inlet_profile", 1, 0, 2, "Inlet profile: 0 flat, 1 parabolic, 2 Womersley"),
+            womersley_frequency: t.parameter("womersley_frequency", "1/s", 1.0, Range::POSITIVE, "Frequency of the flow's harmonic (inlet_profile = 2)"),
+            womersley_mean: t.parameter("womersley_mean", "cm3/s", 0.0, Range::ANY, "Mean of the inlet flow (inlet_profile = 2)"),
+            initial: t.integer_parameter("initial_state", 0, 0, 1, "0 = at rest, 1 = the inlet profile in every section"),
+            snapshot_interval: t.parameter("snapshot_interval", "s", 0.0, Range::NON_NEGATIVE, "Time between VTU snapshots (0 = none)"),
+            output_dir: t.string_parameter("output_dir", "", "Folder for VTU snapshots (the master sets its run directory)"),
+        }
+    }
+
+    fn initialize(v: &Vars, io: &Io, t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
+        let mesh = v.config.mesh().map_err(ModelError::Numerical)?;
+        let (rho, mu) = (io.get(v.rho), io.get(v.mu));
+        let profile = match io.integer(v.profile) {
+            0 => Profile::Flat,
+            1 => Profile::Parabolic,
+            _ => Profile::Womersley { omega: 2.0 * std::f64::consts::PI * io.get(v.womersley_frequency), mean: io.get(v.womersley_mean), rho, mu },
+        };
+        let inlet = InletProfile::new(&mesh, profile);
+        let mut dirichlet = mesh.wall_nodes.clone();
+        dirichlet.extend(&inlet.nodes);
+        let boundaries = Boundaries { dirichlet, traction: vec![mesh.outlet.clone()] };
+        let mut ns = NavierStokes::new(NsParams { rho, mu, backflow: io.get(v.backflow) }, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?;
+        let p = io.get(v.outlet_pressure);
+        ns.state.p.iter_mut().for_each(|x| *x = p);
+        if io.integer(v.initial) == 1 {
+            // The inlet's profile in every section (exact for a straight tube in steady or
+            // Womersley flow).
+            let mut at_inlet = vec![[0.0; 3]; inlet.nodes.len()];
+            inlet.velocities(io.get(v.inlet_flow), io.get(v.inlet_flow_rate), &mut at_inlet);
+            let per_slice = mesh.per_slice();
+            for (k, slice) in mesh.slices.iter().enumerate() {
+                let t0 = mesh.slices[0].tangent;
+                for (j, &i) in inlet.nodes.iter().enumerate() {
+                    let speed = at_inlet[j][0] * t0[0] + at_inlet[j][1] * t0[1] + at_inlet[j][2] * t0[2];
+                    ns.state.u[k * per_slice + i] = slice.tangent.map(|d| d * speed);
+                }
+            }
+        }
+        let probe_slices: Vec<usize> = v.config.probes.iter().map(|&s| mesh.nearest_slice(s)).collect();
+        let probe_sections = probe_slices.iter().map(|&k| mesh.section(k)).collect();
+        let dir = io.string(v.output_dir);
+        let given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
+        let fmu = Fluid3dFmu {
+            ns,
+            inlet,
+            given,
+            probe_slices,
+            probe_sections,
+            snapshot_interval: io.get(v.snapshot_interval),
+            output_dir: (!dir.is_empty()).then(|| std::path::PathBuf::from(dir)),
+            snapshots: 0,
+            mesh,
+        };
+        if fmu.snapshot_interval > 0.0 {
+            if let Some(d) = &fmu.output_dir {
+                std::fs::create_dir_all(d).map_err(|e| ModelError::Resource { path: d.clone(), message: format!("cannot create the snapshot folder: {e}") })?;
+            }
+            fmu.snapshot(0)?;
+        }
+        let _ = t0;
+        Ok(fmu)
+    }
+
+    fn write_outputs(&self, v: &Vars, io: &mut Io) {
+        self.write_all_outputs(v, io);
+    }
+
+    fn do_step(&mut self, v: &Vars, io: &mut Io, step: Step) -> Result<(), ModelError> {
+        let h = step.h;
+        let n = self.mesh.wall_nodes.len();
+        for d in 0..n {
+            self.given[d] = [0, 1, 2].map(|c| io.input_at(v.wall_velocity.at(3 * d + c), h));
+        }
+        let q = io.input_at(v.inlet_flow, h);
+        let q_rate = io.input_at(v.inlet_flow_rate, h);
+        self.inlet.velocities(q, q_rate, &mut self.given[n..]);
+        let p_out = io.input_at(v.outlet_pressure, h);
+        self.ns.step(h, &self.given, &[p_out]).map_err(|e| ModelError::Numerical(format!("3D fluid at t = {}: {e}", step.tc + h)))?;
+        self.write_all_outputs(v, io);
+        if self.snapshot_interval > 0.0 {
+            let due = ((step.tc + h) / self.snapshot_interval + 1e-9).floor() as u64;
+            if due > self.snapshots {
+                self.snapshots = due;
+                self.snapshot(due)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn save(&self) -> Fluid3dState {
+        Fluid3dState { ns: self.ns.state.clone(), snapshots: self.snapshots }
+    }
+
+    fn restore(&mut self, s: &Fluid3dState) {
+        self.ns.state.clone_from(&s.ns);
+        self.snapshots = s.snapshots;
+    }
+
+    fn generated_resources(config: &Fluid3dConfig) -> Result<Vec<(String, Vec<u8>)>, String> {
+        Ok(vec![("wall-mesh.vtu".into(), wall_mesh_vtu(&config.mesh()?).into_bytes())])
+    }
+}
+
+/// The wall surface mesh in the shared node order, with each node's arc length and angle.
+pub fn wall_mesh_vtu(mesh: &TubeMesh) -> String {
+    let nodes: Vec<Point> = mesh.wall_nodes.iter().map(|&i| mesh.nodes[i]).collect();
+    let s: Vec<f64> = mesh.wall_coordinates.iter().map(|c| c.0).collect();
+    let angle: Vec<f64> = mesh.wall_coordinates.iter().map(|c| c.1).collect();
+    vtu::to_string(&nodes, Cells::Triangles(&mesh.wall_surface()), &[Field { name: "arc_length", components: 1, values: &s }, Field { name: "angle", components: 1, values: &angle }], &[])
+}
