@@ -1,0 +1,70 @@
+//! The 3D fluid through the master: steady Poiseuille flow with an RCR outlet
+//! (scenes/poiseuille.toml) and Womersley flow (scenes/womersley.toml), against their closed
+//! forms; VTU snapshots into the run directory.
+
+mod common;
+
+use common::*;
+use fluid_fmu::three_d::womersley::Womersley;
+use num_complex::Complex64 as C;
+use std::f64::consts::PI;
+
+const MU: f64 = 0.04;
+const RHO: f64 = 1.06;
+const R: f64 = 0.5;
+
+#[test]
+fn poiseuille_pressure_drop_centreline_velocity_and_rcr_pressure() {
+    let dir = scratch("poiseuille");
+    let out = run(&root().join("scenes/poiseuille.toml"), &dir, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (h, rows) = csv(&dir.join("series.csv"));
+    let last = rows.last().unwrap();
+    let q = 1.0;
+    let drop = last[column(&h, "fluid.probe[1].pressure")] - last[column(&h, "fluid.probe[3].pressure")];
+    let expected_drop = 8.0 * MU * 1.0 * q / (PI * R.powi(4));
+    let centre = last[column(&h, "fluid.probe[2].velocity")];
+    let expected_centre = 2.0 * q / (PI * R * R);
+    let outlet = last[column(&h, "outlet.pressure")];
+    let expected_outlet = (100.0 + 900.0) * q + 1000.0;
+    let e = [(drop - expected_drop) / expected_drop, (centre - expected_centre) / expected_centre, (outlet - expected_outlet) / expected_outlet];
+    eprintln!("poiseuille: drop {drop:.4} ({:+.2e}), centreline {centre:.4} ({:+.2e}), outlet pressure {outlet:.2} ({:+.2e})", e[0], e[1], e[2]);
+    // Measured: −9.7e-3, +3.1e-3, 0 (to round-off).
+    assert!(e.iter().all(|x| x.abs() < 0.01), "{e:?}");
+    assert_eq!(rows.len(), 5, "four steps of 5 s after t = 0");
+}
+
+#[test]
+fn womersley_centreline_velocity_pressure_gradient_and_flow_over_a_period() {
+    let dir = scratch("womersley");
+    let out = run(&root().join("scenes/womersley.toml"), &dir, &["--set", "components.fluid.parameters.snapshot_interval=0.8"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (h, rows) = csv(&dir.join("series.csv"));
+    let f = 0.6005846909128125;
+    let w = Womersley::new(R, 2.0 * PI * f, RHO, MU);
+    assert!((w.alpha() - 5.0).abs() < 1e-6);
+    // Q = 2 + 2 sin ωt = 2 + Re(−2i e^{iωt}); the mean part is Poiseuille's.
+    let closed = |t: f64| {
+        let z = C::new(0.0, -2.0) * C::from_polar(1.0, 2.0 * PI * f * t);
+        let flow = 2.0 + z.re;
+        let centre = (z * w.unit_profile(0.0)).re + 2.0 * 2.0 / (PI * R * R);
+        let gradient = (z * w.unit_gradient()).re + 8.0 * MU * 2.0 / (PI * R.powi(4));
+        (flow, centre, gradient)
+    };
+    let (p1, p3, uc, q2) = (column(&h, "fluid.probe[1].pressure"), column(&h, "fluid.probe[3].pressure"), column(&h, "fluid.probe[2].velocity"), column(&h, "fluid.probe[2].flow"));
+    let mut sums = [0.0; 6];
+    for r in rows.iter().filter(|r| r[0] > 1.0 / f + 1e-9) {
+        let (flow, centre, gradient) = closed(r[0]);
+        let got = [r[q2], r[uc], (r[p1] - r[p3]) / 0.5];
+        for (k, want) in [flow, centre, gradient].iter().enumerate() {
+            sums[2 * k] += (got[k] - want).powi(2);
+            sums[2 * k + 1] += want * want;
+        }
+    }
+    let e: Vec<f64> = (0..3).map(|k| (sums[2 * k] / sums[2 * k + 1]).sqrt()).collect();
+    eprintln!("womersley (α = 5): L2 errors over the second period: flow {:.3e}, centreline velocity {:.3e}, pressure gradient {:.3e}", e[0], e[1], e[2]);
+    assert!(e.iter().all(|&x| x < 0.03), "{e:?}");
+    // Snapshots at t = 0, 0.8, 1.6, 2.4, 3.2 into <run>/fluid.
+    let snapshots = std::fs::read_dir(dir.join("fluid")).unwrap().filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "vtu")).count();
+    assert_eq!(snapshots, 5);
+}
