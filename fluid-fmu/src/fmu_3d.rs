@@ -42,7 +42,7 @@ pub struct Vars {
     output_dir: StringVar,
 }
 
-/// What an FMU state holds: the solver's fields and the time of the last snapshot.
+/// What an FMU state holds: the solver's fields and the number of the last snapshot.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Fluid3dState {
     ns: NsState,
@@ -165,7 +165,7 @@ impl Model for Fluid3dFmu {
         }
     }
 
-    fn initialize(v: &Vars, io: &Io, t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
+    fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
         let mesh = v.config.mesh().map_err(ModelError::Numerical)?;
         let (rho, mu) = (io.get(v.rho), io.get(v.mu));
         let profile = match io.integer(v.profile) {
@@ -183,13 +183,10 @@ impl Model for Fluid3dFmu {
         if io.integer(v.initial) == 1 {
             // The inlet's profile in every section (exact for a straight tube in steady or
             // Womersley flow).
-            let mut at_inlet = vec![[0.0; 3]; inlet.nodes.len()];
-            inlet.velocities(io.get(v.inlet_flow), io.get(v.inlet_flow_rate), &mut at_inlet);
+            let speeds = inlet.speeds(io.get(v.inlet_flow), io.get(v.inlet_flow_rate));
             let per_slice = mesh.per_slice();
             for (k, slice) in mesh.slices.iter().enumerate() {
-                let t0 = mesh.slices[0].tangent;
-                for (j, &i) in inlet.nodes.iter().enumerate() {
-                    let speed = at_inlet[j][0] * t0[0] + at_inlet[j][1] * t0[1] + at_inlet[j][2] * t0[2];
+                for (&i, &speed) in inlet.nodes.iter().zip(&speeds) {
                     ns.state.u[k * per_slice + i] = slice.tangent.map(|d| d * speed);
                 }
             }
@@ -215,7 +212,6 @@ impl Model for Fluid3dFmu {
             }
             fmu.snapshot(0)?;
         }
-        let _ = t0;
         Ok(fmu)
     }
 
@@ -254,7 +250,7 @@ impl Model for Fluid3dFmu {
         self.snapshots = s.snapshots;
     }
 
-    fn generated_resources(config: &Fluid3dConfig) -> Result<Vec<(String, Vec<u8>)>, String> {
+    fn generated_resources(config: &Fluid3dConfig) -> Result<fmi::ResourceFiles, String> {
         Ok(vec![("wall-mesh.vtu".into(), wall_mesh_vtu(&config.mesh()?).into_bytes())])
     }
 }

@@ -59,14 +59,25 @@ impl InletProfile {
         InletProfile { nodes, direction, steady, oscillating, profile }
     }
 
-    /// Velocities on `nodes` for the flow q with time derivative q_rate, into `out`.
-    pub fn velocities(&self, q: f64, q_rate: f64, out: &mut [Point]) {
+    /// Speed along the inward normal at node k of `nodes`, for the flow q with time
+    /// derivative q_rate.
+    fn speed(&self, k: usize, q: f64, q_rate: f64) -> f64 {
         let (steady_flow, phasor) = match self.profile {
             Profile::Womersley { omega, mean, .. } => (mean, C::new(q - mean, -q_rate / omega)),
             _ => (q, C::new(0.0, 0.0)),
         };
+        steady_flow * self.steady[k] + (phasor * self.oscillating[k]).re
+    }
+
+    /// Speeds along the inward normal on `nodes`.
+    pub fn speeds(&self, q: f64, q_rate: f64) -> Vec<f64> {
+        (0..self.nodes.len()).map(|k| self.speed(k, q, q_rate)).collect()
+    }
+
+    /// Velocities on `nodes` for the flow q with time derivative q_rate, into `out`.
+    pub fn velocities(&self, q: f64, q_rate: f64, out: &mut [Point]) {
         for (k, o) in out.iter_mut().enumerate() {
-            let speed = steady_flow * self.steady[k] + (phasor * self.oscillating[k]).re;
+            let speed = self.speed(k, q, q_rate);
             *o = self.direction.map(|d| d * speed);
         }
     }

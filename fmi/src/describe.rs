@@ -4,7 +4,7 @@
 use model_description::table::{Value, VariableTable};
 use model_description::{build, BuildError, ModelDescription};
 
-use crate::model::Model;
+use crate::model::{Model, ResourceFiles};
 
 /// What packaging needs to know of one component.
 pub struct Component {
@@ -19,7 +19,7 @@ pub struct Component {
     pub model_description: fn(&str) -> Result<ModelDescription, String>,
     pub documentation: fn(&str) -> Result<String, String>,
     /// Resource files generated from the config text.
-    pub generated_resources: fn(&str) -> Result<Vec<(String, Vec<u8>)>, String>,
+    pub generated_resources: fn(&str) -> Result<ResourceFiles, String>,
 }
 
 /// A [`Component`] entry for a model type.
@@ -52,7 +52,7 @@ pub fn model_description<M: Model>(config: &str) -> Result<ModelDescription, Str
 }
 
 /// The resource files a model generates from the config text `config`.
-pub fn generated_resources<M: Model>(config: &str) -> Result<Vec<(String, Vec<u8>)>, String> {
+pub fn generated_resources<M: Model>(config: &str) -> Result<ResourceFiles, String> {
     let config: M::Config = crate::model::parse_config(config)?;
     M::generated_resources(&config)
 }

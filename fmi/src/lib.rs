@@ -16,5 +16,5 @@ pub mod uri;
 pub mod import;
 
 pub use instance::Instance;
-pub use model::{Context, Io, Model, ModelError, NoConfig, Step};
+pub use model::{Context, Io, Model, ModelError, NoConfig, ResourceFiles, Step};
 pub use model_description;

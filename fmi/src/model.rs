@@ -158,6 +158,9 @@ pub struct Step {
 
 /// A component's model. The physics lives in a plain Rust type that knows nothing of FMI; the
 /// implementation of this trait is the thin adapter between it and the variable table.
+/// Resource files a model generates at packaging: (file name in `resources/`, contents).
+pub type ResourceFiles = Vec<(String, Vec<u8>)>;
+
 pub trait Model: Sized + Send + 'static {
     /// How the component was packaged for a scene (mesh size, probe positions), read from
     /// `resources/config.toml` at instantiation; `NoConfig` for components that have none.
@@ -186,7 +189,7 @@ pub trait Model: Sized + Send + 'static {
     fn restore(&mut self, state: &Self::State);
     /// Files that packaging generates from the config into `resources/` (the wall mesh that
     /// fluid and wall share, say): (file name, contents).
-    fn generated_resources(_config: &Self::Config) -> Result<Vec<(String, Vec<u8>)>, String> {
+    fn generated_resources(_config: &Self::Config) -> Result<ResourceFiles, String> {
         Ok(Vec::new())
     }
     /// ∂unknown/∂known at the current communication point, for an output and an input.

@@ -45,7 +45,6 @@ fn default_along() -> usize {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "RawGeometry")]
 pub struct TubeGeometry {
-    pub radius: f64,
     pub length: f64,
     pub bend_radius: Option<f64>,
     pub spec: TubeSpec,
@@ -73,7 +72,7 @@ impl TryFrom<RawGeometry> for TubeGeometry {
             return Err(format!("probe at s = {s} is outside the tube [0, {}]", r.length));
         }
         let spec = TubeSpec { radius: r.radius, around: r.around, rings: r.rings, along: r.along };
-        Ok(TubeGeometry { radius: r.radius, length: r.length, bend_radius: r.bend_radius, spec, probes: r.probes })
+        Ok(TubeGeometry { length: r.length, bend_radius: r.bend_radius, spec, probes: r.probes })
     }
 }
 

@@ -16,8 +16,9 @@
 //!
 //! The matrix depends only on Δt and u*, which the accepted history fixes: a step repeated
 //! from the same state (coupling subiterations) reuses its factorization and only solves.
-//! The sparsity pattern and the symbolic LU are computed once, the numeric LU reuses its
-//! storage, and nothing allocates in the time loop.
+//! The sparsity pattern and the symbolic LU are computed once and every work array is
+//! allocated here, in `new`: a step allocates nothing of its own (faer's numeric
+//! refactorization still makes small allocations inside).
 //!
 //! The reaction at a Dirichlet node is the residual of its momentum equations with the
 //! solved fields: the consistent nodal force of the boundary on the fluid.
@@ -162,7 +163,6 @@ impl NavierStokes {
             symbolic_lu.solve_in_place_scratch::<f64>(1, Par::Seq),
         ]);
         let nd = boundaries.dirichlet.len();
-
         Ok(NavierStokes {
             params,
             values: vec![0.0; pattern.nnz()],
@@ -172,7 +172,6 @@ impl NavierStokes {
             reaction_rhs: vec![[0.0; 3]; nd],
             convection: vec![[0.0; 3]; n],
             history: vec![[0.0; 3]; n],
-
             state: NsState { u: vec![[0.0; 3]; n], u_old: vec![[0.0; 3]; n], p: vec![0.0; n], dt_old: None, reaction: vec![[0.0; 3]; nd] },
             nodes,
             tets,
@@ -189,22 +188,6 @@ impl NavierStokes {
             factored: None,
             times: StepTimes::default(),
         })
-    }
-
-    pub fn nodes(&self) -> &[Point] {
-        &self.nodes
-    }
-
-    pub fn tets(&self) -> &[[usize; 4]] {
-        &self.tets
-    }
-
-    pub fn unknowns(&self) -> usize {
-        4 * self.nodes.len()
-    }
-
-    pub fn matrix_nnz(&self) -> usize {
-        self.pattern.nnz()
     }
 
     /// One step of length dt with velocities `given` on the Dirichlet nodes (in their order)
@@ -279,29 +262,21 @@ impl NavierStokes {
         }
     }
 
-    /// ∫ u·n over triangles (outward by their orientation): the P1 velocity's exact flux.
+    /// ∫ u·n over one triangle with area vector `av`: the P1 velocity's exact flux.
+    fn triangle_flux(&self, t: &[usize; 3], av: Point) -> f64 {
+        let mean: Point = [0, 1, 2].map(|c| t.iter().map(|&i| self.state.u[i][c]).sum::<f64>() / 3.0);
+        element::dot(mean, av)
+    }
+
+    /// ∫ u·n over triangles (outward by their orientation).
     pub fn flux(&self, triangles: &[[usize; 3]]) -> f64 {
-        triangles
-            .iter()
-            .map(|t| {
-                let av = area_vector(t.map(|i| self.nodes[i]));
-                let mean: Point = [0, 1, 2].map(|c| t.iter().map(|&i| self.state.u[i][c]).sum::<f64>() / 3.0);
-                element::dot(mean, av)
-            })
-            .sum()
+        triangles.iter().map(|t| self.triangle_flux(t, area_vector(t.map(|i| self.nodes[i])))).sum()
     }
 
     /// Flux through traction boundary k.
     pub fn traction_flux(&self, k: usize) -> f64 {
         let b = &self.traction[k];
-        b.triangles
-            .iter()
-            .zip(&b.area_vectors)
-            .map(|(t, av)| {
-                let mean: Point = [0, 1, 2].map(|c| t.iter().map(|&i| self.state.u[i][c]).sum::<f64>() / 3.0);
-                element::dot(mean, *av)
-            })
-            .sum()
+        b.triangles.iter().zip(&b.area_vectors).map(|(t, av)| self.triangle_flux(t, *av)).sum()
     }
 
     /// Area-weighted mean pressure over triangles.

@@ -1,5 +1,6 @@
 use super::womersley::Womersley;
 use super::*;
+use crate::inlet_profile::{InletProfile, Profile};
 use mesh::tube::{Centreline, TubeMesh, TubeSpec};
 use std::f64::consts::PI;
 
@@ -143,7 +144,8 @@ fn the_nodal_wall_force_of_a_shear_flow_is_its_traction_integrated_against_each_
     assert!(error < 1e-8, "{error}");
 }
 
-/// Womersley flow driven by the exact profile at the inlet of a straight tube: errors, L2 over
+/// Womersley flow driven by Womersley's profile at the inlet of a straight tube (the FMU's
+/// inlet profile, scaled to carry the flow exactly): errors, L2 over
 /// the last period, of the flow at mid-length, of the centreline velocity there and of the
 /// pressure gradient between L/4 and 3L/4, against the closed form.
 /// The flow is Q = mean + 2 sin ωt at α = 5 (Re about 100); with mean = 0 it reverses, and the
@@ -158,18 +160,12 @@ fn womersley(spec: &TubeSpec, length: f64, steps_per_period: usize, periods: usi
     let q_hat = num_complex::Complex64::new(0.0, -2.0); // Q = 2 sin ωt
     // The flow reverses, and backflow stabilization would change the traction where it
     // enters through the outlet: off here.
+    let inlet = InletProfile::new(&m, Profile::Womersley { omega, mean, rho: RHO, mu: MU });
     let mut dirichlet = m.wall_nodes.clone();
-    dirichlet.extend(inlet_interior(&m));
+    dirichlet.extend(&inlet.nodes);
     let no_backflow = NsParams { backflow: 0.0, ..params() };
     let mut ns = NavierStokes::new(no_backflow, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet: dirichlet.clone(), traction: vec![m.outlet.clone()] }).unwrap();
-    // The profile at the inlet nodes, scaled so that its P1 interpolant carries unit flow.
-    let nodal: Vec<num_complex::Complex64> = (0..m.nodes.len()).map(|i| if i < m.per_slice() - m.spec.around { w.unit_profile(radius_of(&m, i)) } else { 0.0.into() }).collect();
-    let discrete_flux: num_complex::Complex64 = m.inlet.iter().map(|t| t.iter().map(|&i| nodal[i]).sum::<num_complex::Complex64>() / 3.0 * (-element::area_vector(t.map(|i| m.nodes[i]))[2])).sum();
-    let profiles: Vec<num_complex::Complex64> = dirichlet.iter().map(|&i| nodal[i] / discrete_flux).collect();
     let steady = Womersley::new(r, 1e-9, RHO, MU);
-    let pnodal: Vec<f64> = (0..m.nodes.len()).map(|i| if i < m.per_slice() - m.spec.around { steady.unit_profile(radius_of(&m, i)).re } else { 0.0 }).collect();
-    let pflux: f64 = m.inlet.iter().map(|t| t.iter().map(|&i| pnodal[i]).sum::<f64>() / 3.0 * (-element::area_vector(t.map(|i| m.nodes[i]))[2])).sum();
-    let pprof: Vec<f64> = dirichlet.iter().map(|&i| mean * pnodal[i] / pflux).collect();
     // Start from the exact field everywhere, at t = 0 and t = −Δt.
     let period = 2.0 * PI / omega;
     let dt = period / steps_per_period as f64;
@@ -186,9 +182,8 @@ fn womersley(spec: &TubeSpec, length: f64, steps_per_period: usize, periods: usi
     let (mut e_flow, mut e_centre, mut e_grad, mut n_flow, mut n_centre, mut n_grad) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for n in 1..=steps_per_period * periods {
         let t = n as f64 * dt;
-        for (d, prof) in profiles.iter().enumerate() {
-            given[d][2] = (at(t) * prof).re + pprof[d];
-        }
+        let (q, q_rate) = (mean + at(t).re, (num_complex::Complex64::new(0.0, omega) * at(t)).re);
+        inlet.velocities(q, q_rate, &mut given[m.wall_nodes.len()..]);
         ns.step(dt, &given, &[0.0]).unwrap();
         if n <= steps_per_period * (periods - 1) {
             continue;
