@@ -10,10 +10,14 @@ use crate::tube::{Centreline, TubeMesh, TubeSpec};
 struct RawGeometry {
     #[serde(default = "default_radius")]
     radius: f64,
-    #[serde(default = "default_length")]
-    length: f64,
+    #[serde(default)]
+    length: Option<f64>,
     #[serde(default)]
     bend_radius: Option<f64>,
+    #[serde(default)]
+    centreline: Option<Vec<[f64; 3]>>,
+    #[serde(default)]
+    spline: bool,
     #[serde(default = "default_around")]
     around: usize,
     #[serde(default = "default_rings")]
@@ -40,13 +44,14 @@ fn default_along() -> usize {
     40
 }
 
-/// A straight tube of `length`, or a bend of that arc length on a circle of `bend_radius`
-/// (cm); `around`, `rings`, `along` as in [`TubeSpec`]; probes at arc lengths (cm).
+/// The tube's centreline is one of: a straight tube of `length`; a bend of that arc length on
+/// a circle of `bend_radius` (cm); or `centreline = [[x, y, z], ...]`, a polyline, or with
+/// `spline = true` a Catmull–Rom spline through those points. `around`, `rings`, `along` as
+/// in [`TubeSpec`]; probes at arc lengths (cm).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "RawGeometry")]
 pub struct TubeGeometry {
-    pub length: f64,
-    pub bend_radius: Option<f64>,
+    pub line: Centreline,
     pub spec: TubeSpec,
     pub probes: Vec<f64>,
 }
@@ -57,22 +62,47 @@ impl TryFrom<RawGeometry> for TubeGeometry {
         if !(r.radius > 0.0 && r.radius.is_finite()) {
             return Err(format!("radius = {}: must be positive", r.radius));
         }
-        if !(r.length > 0.0 && r.length.is_finite()) {
-            return Err(format!("length = {}: must be positive", r.length));
-        }
-        if let Some(b) = r.bend_radius {
-            if !(b > r.radius && b.is_finite()) {
-                return Err(format!("bend_radius = {b}: must exceed the tube radius {}", r.radius));
-            }
-        }
         if r.around < 3 || r.rings < 1 || r.along < 1 {
             return Err(format!("around = {}, rings = {}, along = {}: need around ≥ 3, rings ≥ 1, along ≥ 1", r.around, r.rings, r.along));
         }
-        if let Some(s) = r.probes.iter().find(|s| !(0.0..=r.length).contains(*s)) {
-            return Err(format!("probe at s = {s} is outside the tube [0, {}]", r.length));
+        let line = match r.centreline {
+            Some(points) => {
+                if r.length.is_some() || r.bend_radius.is_some() {
+                    return Err("give either centreline = [[x, y, z], ...] or length (and bend_radius), not both".into());
+                }
+                if points.len() < 2 || points.iter().flatten().any(|x| !x.is_finite()) {
+                    return Err(format!("centreline: needs at least two finite points (got {})", points.len()));
+                }
+                if points.windows(2).any(|w| w[0] == w[1]) {
+                    return Err("centreline: two consecutive points coincide".into());
+                }
+                if r.spline {
+                    Centreline::spline(&points, 8)
+                } else {
+                    Centreline { points }
+                }
+            }
+            None => {
+                if r.spline {
+                    return Err("spline = true needs centreline = [[x, y, z], ...]".into());
+                }
+                let length = r.length.unwrap_or_else(default_length);
+                if !(length > 0.0 && length.is_finite()) {
+                    return Err(format!("length = {length}: must be positive"));
+                }
+                match r.bend_radius {
+                    Some(b) if !(b > r.radius && b.is_finite()) => return Err(format!("bend_radius = {b}: must exceed the tube radius {}", r.radius)),
+                    Some(b) => Centreline::arc(b, length / b, 4 * r.along),
+                    None => Centreline::straight(length),
+                }
+            }
+        };
+        let length = line.length();
+        if let Some(s) = r.probes.iter().find(|s| !(0.0..=length).contains(*s)) {
+            return Err(format!("probe at s = {s} is outside the tube [0, {length}]"));
         }
         let spec = TubeSpec { radius: r.radius, around: r.around, rings: r.rings, along: r.along };
-        Ok(TubeGeometry { length: r.length, bend_radius: r.bend_radius, spec, probes: r.probes })
+        Ok(TubeGeometry { line, spec, probes: r.probes })
     }
 }
 
@@ -80,8 +110,10 @@ impl Default for TubeGeometry {
     fn default() -> Self {
         let raw = RawGeometry {
             radius: default_radius(),
-            length: default_length(),
+            length: None,
             bend_radius: None,
+            centreline: None,
+            spline: false,
             around: default_around(),
             rings: default_rings(),
             along: default_along(),
@@ -92,15 +124,8 @@ impl Default for TubeGeometry {
 }
 
 impl TubeGeometry {
-    pub fn centreline(&self) -> Centreline {
-        match self.bend_radius {
-            Some(b) => Centreline::arc(b, self.length / b, 4 * self.spec.along),
-            None => Centreline::straight(self.length),
-        }
-    }
-
     pub fn mesh(&self) -> Result<TubeMesh, String> {
-        TubeMesh::sweep(&self.centreline(), &self.spec)
+        TubeMesh::sweep(&self.line, &self.spec)
     }
 }
 
@@ -120,5 +145,12 @@ mod tests {
         assert!(bad.unwrap_err().to_string().contains("bend_radius"));
         let bad: Result<TubeGeometry, _> = toml::from_str("arround = 3");
         assert!(bad.unwrap_err().to_string().contains("arround"));
+        let bad: Result<TubeGeometry, _> = toml::from_str("length = 3.0\ncentreline = [[0, 0, 0], [0, 0, 1.0]]");
+        assert!(bad.unwrap_err().to_string().contains("not both"));
+        // An arch from four control points, as a spline.
+        let arch: TubeGeometry = toml::from_str("centreline = [[0, 0, 0], [0, 0, 4.0], [3.0, 0, 6.0], [6.0, 0, 4.0], [6.0, 0, 0]]\nspline = true\nprobes = [10.0]\nalong = 60").unwrap();
+        assert_eq!(arch.line.points.len(), 4 * 8 + 1);
+        let m = arch.mesh().unwrap();
+        assert!(m.tets.iter().all(|t| crate::tube::signed_volume(&m.nodes, *t) > 0.0));
     }
 }

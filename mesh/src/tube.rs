@@ -58,6 +58,43 @@ impl Centreline {
         Centreline { points }
     }
 
+    /// A Catmull–Rom spline through `points` (uniform parameter), sampled at
+    /// `samples` points per segment: a smooth centreline through a few control points, such
+    /// as an aortic arch.
+    pub fn spline(points: &[Point], samples: usize) -> Centreline {
+        let n = points.len();
+        if n < 3 || samples < 1 {
+            return Centreline { points: points.to_vec() };
+        }
+        // Extend past the ends by the quadratic through the last three points,
+        // p₋₁ = 3p₀ − 3p₁ + p₂, so that the end segments curve like their neighbours.
+        let quadratic = |a: Point, b: Point, c: Point| add(sub(scale(a, 3.0), scale(b, 3.0)), c);
+        let at = |i: isize| -> Point {
+            if i < 0 {
+                quadratic(points[0], points[1], points[2])
+            } else if i as usize >= n {
+                quadratic(points[n - 1], points[n - 2], points[n - 3])
+            } else {
+                points[i as usize]
+            }
+        };
+        let mut out = Vec::with_capacity((n - 1) * samples + 1);
+        for k in 0..n - 1 {
+            let (p0, p1, p2, p3) = (at(k as isize - 1), at(k as isize), at(k as isize + 1), at(k as isize + 2));
+            for j in 0..samples {
+                let t = j as f64 / samples as f64;
+                let (t2, t3) = (t * t, t * t * t);
+                // 0.5 (2p1 + (−p0 + p2) t + (2p0 − 5p1 + 4p2 − p3) t² + (−p0 + 3p1 − 3p2 + p3) t³)
+                let c = [0, 1, 2].map(|d| {
+                    0.5 * (2.0 * p1[d] + (p2[d] - p0[d]) * t + (2.0 * p0[d] - 5.0 * p1[d] + 4.0 * p2[d] - p3[d]) * t2 + (3.0 * p1[d] - p0[d] - 3.0 * p2[d] + p3[d]) * t3)
+                });
+                out.push(c);
+            }
+        }
+        out.push(points[n - 1]);
+        Centreline { points: out }
+    }
+
     /// Cumulative arc length at each point.
     fn stations(&self) -> Vec<f64> {
         let mut s = vec![0.0];
@@ -368,6 +405,26 @@ mod tests {
         // Pappus: section area × length of the centroid's path (the section is centred).
         let expected = polygon_area(&s) * 3.0 * PI / 2.0;
         assert!((m.volume() - expected).abs() < 1e-3 * expected, "{} vs {expected}", m.volume());
+        assert!(m.tets.iter().all(|t| signed_volume(&m.nodes, *t) > 0.0));
+    }
+
+    #[test]
+    fn a_spline_passes_through_its_control_points_and_follows_the_arc_they_sample() {
+        // Seven points on a quarter circle of radius 3.
+        let control: Vec<Point> = (0..7).map(|k| {
+            let a = PI / 2.0 * k as f64 / 6.0;
+            [3.0 * (1.0 - a.cos()), 0.0, 3.0 * a.sin()]
+        }).collect();
+        let line = Centreline::spline(&control, 16);
+        for (k, c) in control.iter().enumerate() {
+            assert_eq!(line.points[16 * k], *c);
+        }
+        let off = line.points.iter().map(|p| ((p[0] - 3.0).powi(2) + p[2] * p[2]).sqrt() - 3.0).fold(0.0f64, |a, b| a.max(b.abs()));
+        let length_error = (line.length() - 1.5 * PI).abs() / (1.5 * PI);
+        eprintln!("spline through 7 points of a quarter circle: largest distance from the circle {off:.2e} cm, length error {length_error:.2e}");
+        // Measured: 4.34e-4 cm and 7.5e-5.
+        assert!(off < 1e-3 && length_error < 2e-4, "{off} {length_error}");
+        let m = TubeMesh::sweep(&line, &TubeSpec { along: 60, ..spec() }).unwrap();
         assert!(m.tets.iter().all(|t| signed_volume(&m.nodes, *t) > 0.0));
     }
 
