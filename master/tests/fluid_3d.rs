@@ -34,26 +34,29 @@ fn poiseuille_pressure_drop_centreline_velocity_and_rcr_pressure() {
     assert_eq!(rows.len(), 5, "four steps of 5 s after t = 0");
 }
 
-#[test]
-fn womersley_centreline_velocity_pressure_gradient_and_flow_over_a_period() {
-    let dir = scratch("womersley");
-    let out = run(&root().join("scenes/womersley.toml"), &dir, &["--set", "components.fluid.parameters.snapshot_interval=0.8"]);
-    assert!(out.status.success(), "{}", stderr(&out));
+const F: f64 = 0.6005846909128125;
+/// The zero-mean run's centreline error (measured 6.8e-2, against 1.9e-2 with a mean flow) is
+/// pinned in this band.
+const LOW: f64 = 0.05;
+const HIGH: f64 = 0.09;
+
+/// L2 errors over the second period of flow at mid-length, centreline velocity and pressure
+/// gradient of a womersley.toml run with Q = mean + 2 sin ωt, against the closed form.
+fn womersley_errors(dir: &std::path::Path, mean: f64) -> Vec<f64> {
     let (h, rows) = csv(&dir.join("series.csv"));
-    let f = 0.6005846909128125;
-    let w = Womersley::new(R, 2.0 * PI * f, RHO, MU);
+    let w = Womersley::new(R, 2.0 * PI * F, RHO, MU);
     assert!((w.alpha() - 5.0).abs() < 1e-6);
-    // Q = 2 + 2 sin ωt = 2 + Re(−2i e^{iωt}); the mean part is Poiseuille's.
+    // Q = mean + 2 sin ωt = mean + Re(−2i e^{iωt}); the mean part is Poiseuille's.
     let closed = |t: f64| {
-        let z = C::new(0.0, -2.0) * C::from_polar(1.0, 2.0 * PI * f * t);
-        let flow = 2.0 + z.re;
-        let centre = (z * w.unit_profile(0.0)).re + 2.0 * 2.0 / (PI * R * R);
-        let gradient = (z * w.unit_gradient()).re + 8.0 * MU * 2.0 / (PI * R.powi(4));
+        let z = C::new(0.0, -2.0) * C::from_polar(1.0, 2.0 * PI * F * t);
+        let flow = mean + z.re;
+        let centre = (z * w.unit_profile(0.0)).re + 2.0 * mean / (PI * R * R);
+        let gradient = (z * w.unit_gradient()).re + 8.0 * MU * mean / (PI * R.powi(4));
         (flow, centre, gradient)
     };
     let (p1, p3, uc, q2) = (column(&h, "fluid.probe[1].pressure"), column(&h, "fluid.probe[3].pressure"), column(&h, "fluid.probe[2].velocity"), column(&h, "fluid.probe[2].flow"));
     let mut sums = [0.0; 6];
-    for r in rows.iter().filter(|r| r[0] > 1.0 / f + 1e-9) {
+    for r in rows.iter().filter(|r| r[0] > 1.0 / F + 1e-9) {
         let (flow, centre, gradient) = closed(r[0]);
         let got = [r[q2], r[uc], (r[p1] - r[p3]) / 0.5];
         for (k, want) in [flow, centre, gradient].iter().enumerate() {
@@ -61,10 +64,31 @@ fn womersley_centreline_velocity_pressure_gradient_and_flow_over_a_period() {
             sums[2 * k + 1] += want * want;
         }
     }
-    let e: Vec<f64> = (0..3).map(|k| (sums[2 * k] / sums[2 * k + 1]).sqrt()).collect();
+    (0..3).map(|k| (sums[2 * k] / sums[2 * k + 1]).sqrt()).collect()
+}
+
+#[test]
+fn womersley_centreline_velocity_pressure_gradient_and_flow_over_a_period() {
+    let dir = scratch("womersley");
+    let out = run(&root().join("scenes/womersley.toml"), &dir, &["--set", "components.fluid.parameters.snapshot_interval=0.8"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let e = womersley_errors(&dir, 2.0);
     eprintln!("womersley (α = 5): L2 errors over the second period: flow {:.3e}, centreline velocity {:.3e}, pressure gradient {:.3e}", e[0], e[1], e[2]);
     assert!(e.iter().all(|&x| x < 0.03), "{e:?}");
     // Snapshots at t = 0, 0.8, 1.6, 2.4, 3.2 into <run>/fluid.
     let snapshots = std::fs::read_dir(dir.join("fluid")).unwrap().filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "vtu")).count();
     assert_eq!(snapshots, 5);
+}
+
+#[test]
+fn zero_mean_womersley_flow_enters_through_the_outlet_and_loses_accuracy() {
+    // Without a mean flow, blood enters through the do-nothing outlet for half of each period,
+    // a poor inflow boundary: the centreline error is several times the mean-flow case's.
+    // Pinned so that a better outlet condition shows.
+    let dir = scratch("womersley-zero-mean");
+    let out = run(&root().join("scenes/womersley.toml"), &dir, &["--set", "components.inflow.parameters.mean=0.0", "--set", "components.fluid.parameters.womersley_mean=0.0"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let e = womersley_errors(&dir, 0.0);
+    eprintln!("womersley (α = 5), zero mean: L2 errors over the second period: flow {:.3e}, centreline velocity {:.3e}, pressure gradient {:.3e}", e[0], e[1], e[2]);
+    assert!(e[1] > LOW && e[1] < HIGH, "centreline error {}", e[1]);
 }

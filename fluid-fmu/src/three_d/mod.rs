@@ -6,8 +6,8 @@
 //! Oseen problem and the scheme is second order. PSPG makes equal-order velocity and
 //! pressure stable and SUPG the convection (Tezduyar 1992), with
 //! τ = ((2ρ|ū|/h)² + (12μ/h²)²)^(−1/2). τ holds no 2ρ/Δt term: PSPG is not consistent for
-//! P1 (the strong viscous term vanishes), and with τ ∝ Δt that inconsistency made the scheme
-//! first order in time (measured: orders 0.7 and 0.9 instead of 1.9 and 2.1).
+//! P1 (the strong viscous term vanishes), and with τ ∝ Δt that inconsistency would be O(Δt),
+//! making the scheme first order in time.
 //!
 //! Boundaries: velocity is given on the Dirichlet nodes (the wall, and the inlet when it takes
 //! a flow); each traction boundary (outlets, and the inlet when it takes a pressure) carries a

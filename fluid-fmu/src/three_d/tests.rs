@@ -148,9 +148,8 @@ fn the_nodal_wall_force_of_a_shear_flow_is_its_traction_integrated_against_each_
 /// inlet profile, scaled to carry the flow exactly): errors, L2 over
 /// the last period, of the flow at mid-length, of the centreline velocity there and of the
 /// pressure gradient between L/4 and 3L/4, against the closed form.
-/// The flow is Q = mean + 2 sin ωt at α = 5 (Re about 100); with mean = 0 it reverses, and the
-/// outlet's do-nothing condition is a poor inflow boundary (see the test). Also returns the
-/// axial velocity field at the end.
+/// The flow is Q = mean + 2 sin ωt at α = 5 (Re about 100). Also returns the axial velocity
+/// field at the end.
 fn womersley(spec: &TubeSpec, length: f64, steps_per_period: usize, periods: usize, mean: f64) -> ((f64, f64, f64), Vec<f64>) {
     let m = TubeMesh::sweep(&Centreline::straight(length), spec).unwrap();
     let r = spec.radius;
@@ -207,8 +206,7 @@ fn womersley_flow_centreline_velocity_and_pressure_gradient_over_a_period() {
     // Measured (release): Q = 2 + 2 sin ωt on 24x8x8, 40 steps per period: L2 errors flow
     // 2.23e-2, centreline 1.95e-2, pressure gradient 2.66e-2 (24x6x8: 3.30e-2, 2.79e-2,
     // 3.09e-2; the flow error is PSPG's mass defect). With Q = 2 sin ωt the flow enters
-    // through the outlet for half the period and the centreline error is about 1e-1: the
-    // do-nothing outlet is a poor inflow boundary.
+    // through the outlet for half the period (master/tests/fluid_3d.rs pins that case).
     let spec = TubeSpec { radius: 0.5, around: 24, rings: 8, along: 8 };
     let ((flow, centre, gradient), _) = womersley(&spec, 1.0, 40, 2, 2.0);
     eprintln!("Womersley α = 5, Q = 2 + 2 sin ωt, 24x8x8, 40 steps per period: L2 errors flow {flow:.3e}, centreline {centre:.3e}, pressure gradient {gradient:.3e}");
