@@ -251,14 +251,6 @@ impl Model for Fluid3dFmu {
     }
 
     fn generated_resources(config: &Fluid3dConfig) -> Result<fmi::ResourceFiles, String> {
-        Ok(vec![("wall-mesh.vtu".into(), wall_mesh_vtu(&config.mesh()?).into_bytes())])
+        Ok(vec![("wall-mesh.vtu".into(), vtu::wall_mesh(&config.mesh()?).into_bytes())])
     }
-}
-
-/// The wall surface mesh in the shared node order, with each node's arc length and angle.
-pub fn wall_mesh_vtu(mesh: &TubeMesh) -> String {
-    let nodes: Vec<Point> = mesh.wall_nodes.iter().map(|&i| mesh.nodes[i]).collect();
-    let s: Vec<f64> = mesh.wall_coordinates.iter().map(|c| c.0).collect();
-    let angle: Vec<f64> = mesh.wall_coordinates.iter().map(|c| c.1).collect();
-    vtu::to_string(&nodes, Cells::Triangles(&mesh.wall_surface()), &[Field { name: "arc_length", components: 1, values: &s }, Field { name: "angle", components: 1, values: &angle }], &[])
 }

@@ -310,8 +310,13 @@ impl TubeMesh {
         ((s / ds).round().max(0.0) as usize).min(self.spec.along)
     }
 
+    /// The wall nodes' positions, in the wall's order.
+    pub fn wall_points(&self) -> Vec<Point> {
+        self.wall_nodes.iter().map(|&i| self.nodes[i]).collect()
+    }
+
     /// The wall triangles in wall-node numbering (positions in `wall_nodes`): the interface
-    /// mesh that fluid and wall share.
+    /// mesh that fluid and wall share. Their orientation gives the outward normal.
     pub fn wall_surface(&self) -> Vec<[usize; 3]> {
         let mut position = vec![usize::MAX; self.nodes.len()];
         for (k, &n) in self.wall_nodes.iter().enumerate() {

@@ -70,3 +70,11 @@ pub fn to_string(nodes: &[Point], cells: Cells, point_data: &[Field], cell_data:
     out.push_str("</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n");
     out
 }
+
+/// The wall surface of a tube in the shared node order, with each node's arc length and
+/// angle: the interface mesh that the fluid and wall `.fmu` files carry.
+pub fn wall_mesh(mesh: &crate::tube::TubeMesh) -> String {
+    let s: Vec<f64> = mesh.wall_coordinates.iter().map(|c| c.0).collect();
+    let angle: Vec<f64> = mesh.wall_coordinates.iter().map(|c| c.1).collect();
+    to_string(&mesh.wall_points(), Cells::Triangles(&mesh.wall_surface()), &[Field { name: "arc_length", components: 1, values: &s }, Field { name: "angle", components: 1, values: &angle }], &[])
+}

@@ -3,6 +3,7 @@
 //! adapter in `fmu`.
 
 pub mod fmu;
+pub mod membrane;
 pub mod ring;
 pub mod tridiagonal;
 
