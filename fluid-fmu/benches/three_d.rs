@@ -69,7 +69,7 @@ fn measure(spec: TubeSpec, steps: usize) -> Row {
     let inlet = InletProfile::new(&m, Profile::Parabolic);
     let mut dirichlet = m.wall_nodes.clone();
     dirichlet.extend(&inlet.nodes);
-    let mut ns = NavierStokes::new(NsParams { rho: 1.06, mu: 0.04, backflow: 0.2 }, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet, traction: vec![m.outlet.clone()] }).unwrap();
+    let mut ns = NavierStokes::new(NsParams { rho: 1.06, mu: 0.04, backflow: 0.2, transient_tau: false }, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet, traction: vec![m.outlet.clone()], ..Default::default() }).unwrap();
     let mut given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
     let nw = m.wall_nodes.len();
     let dt = 1e-3;

@@ -2,9 +2,11 @@
 //! geometry too). The wall mesh both components share is in resources/wall-mesh.vtu.
 //!
 //! Inputs: `wall.velocity[3N]` (x, y, z per wall node, in the wall mesh's order),
-//! `inlet.flow`, `inlet.flow_rate` (dQ/dt, read by the Womersley profile only),
-//! `outlet.pressure`. Outputs: `wall.force[3N]`, `outlet.flow`, `inlet.pressure` (mean over
-//! the inlet), and per probe the section's mean pressure, flow and centreline velocity.
+//! `outlet.pressure`, and at the inlet (config `inlet = "flow"`, the default) `inlet.flow` and
+//! `inlet.flow_rate` (dQ/dt, read by the Womersley profile only), or (`inlet = "pressure"`)
+//! `inlet.pressure`. Outputs: `wall.force[3N]`, `outlet.flow`, at the inlet the other of
+//! `inlet.pressure` (mean over the inlet) and `inlet.flow`, and per probe the section's mean
+//! pressure, flow and centreline velocity.
 
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
 use fmi::model_description::ModelInfo;
@@ -16,24 +18,62 @@ use mesh::vtu::{self, Cells, Field};
 use crate::inlet_profile::{InletProfile, Profile};
 use crate::three_d::{Boundaries, NavierStokes, NsParams, NsState, Point};
 
-pub type Fluid3dConfig = TubeGeometry;
+/// What the inlet takes: a flow (Dirichlet, with a profile) or a mean pressure (traction).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InletKind {
+    #[default]
+    Flow,
+    Pressure,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FluidKeys {
+    #[serde(default)]
+    inlet: InletKind,
+}
+
+/// The tube's geometry and `inlet = "flow" | "pressure"`.
+#[derive(Debug, Clone, PartialEq, Default, serde::Deserialize)]
+#[serde(try_from = "toml::Table")]
+pub struct Fluid3dConfig {
+    pub geometry: TubeGeometry,
+    pub inlet: InletKind,
+}
+
+impl TryFrom<toml::Table> for Fluid3dConfig {
+    type Error = String;
+    fn try_from(table: toml::Table) -> Result<Self, String> {
+        let (geometry, own) = TubeGeometry::split(table, &["inlet"])?;
+        let keys = <FluidKeys as serde::Deserialize>::deserialize(own).map_err(|e| format!("{} (inlet is \"flow\" or \"pressure\")", e.to_string().trim()))?;
+        Ok(Fluid3dConfig { geometry, inlet: keys.inlet })
+    }
+}
+
+/// The inlet's variables: given a flow (and its rate) it reports the mean pressure; given a
+/// pressure it reports the flow entering.
+#[derive(Clone, Copy)]
+enum InletVars {
+    Flow { flow: RealVar, flow_rate: RealVar, pressure: RealVar },
+    Pressure { pressure: RealVar, flow: RealVar },
+}
 
 #[derive(Clone)]
 pub struct Vars {
     config: Fluid3dConfig,
     wall_velocity: RealVec,
-    inlet_flow: RealVar,
-    inlet_flow_rate: RealVar,
+    inlet: InletVars,
     outlet_pressure: RealVar,
     wall_force: RealVec,
     outlet_flow: RealVar,
-    inlet_pressure: RealVar,
     probe_pressure: Vec<RealVar>,
     probe_flow: Vec<RealVar>,
     probe_velocity: Vec<RealVar>,
     rho: RealVar,
     mu: RealVar,
     backflow: RealVar,
+    transient_tau: IntegerVar,
     profile: IntegerVar,
     womersley_frequency: RealVar,
     womersley_mean: RealVar,
@@ -52,9 +92,12 @@ pub struct Fluid3dState {
 pub struct Fluid3dFmu {
     mesh: TubeMesh,
     ns: NavierStokes,
-    inlet: InletProfile,
+    /// The inlet's profile when it takes a flow.
+    inlet: Option<InletProfile>,
     /// Velocities given on the Dirichlet nodes: the wall nodes, then the inlet's others.
     given: Vec<Point>,
+    /// Mean pressures on the traction boundaries: the outlet, then a pressure inlet.
+    pressures: Vec<f64>,
     probe_slices: Vec<usize>,
     probe_sections: Vec<Vec<[usize; 3]>>,
     snapshot_interval: f64,
@@ -71,7 +114,11 @@ impl Fluid3dFmu {
             }
         }
         io.set(v.outlet_flow, self.ns.traction_flux(0));
-        io.set(v.inlet_pressure, self.ns.mean_pressure(&self.mesh.inlet));
+        match v.inlet {
+            InletVars::Flow { pressure, .. } => io.set(pressure, self.ns.mean_pressure(&self.mesh.inlet)),
+            // The inlet is traction boundary 1, oriented outward.
+            InletVars::Pressure { flow, .. } => io.set(flow, -self.ns.traction_flux(1)),
+        }
         for (k, &slice) in self.probe_slices.iter().enumerate() {
             let section = &self.probe_sections[k];
             io.set(v.probe_pressure[k], self.ns.mean_pressure(section));
@@ -124,10 +171,14 @@ impl Model for Fluid3dFmu {
          <code>&nabla;&middot;u = 0</code>, on a fixed tetrahedral mesh of a tube (the coupled momentum method's fluid: \
          small wall displacements, the wall velocity imposed on the wall nodes).</p>\
          <p>P1&ndash;P1 with PSPG and SUPG stabilization, BDF2 in time with the convecting velocity extrapolated, one sparse LU per step \
-         (the symbolic factorization computed once; a step repeated from the same state, as in coupling subiterations, only solves).</p>\
+         (the symbolic factorization computed once; a step repeated from the same state, as in coupling subiterations, only solves). \
+         With <code>transient_tau</code> = 1 the stabilization parameter holds the 2&rho;/&Delta;t term: first order in time, but needed for \
+         pressure waves at small steps, which the large &tau; &asymp; h<sup>2</sup>/(12&mu;) otherwise damps and speeds up.</p>\
          <p>Inlet: the flow <code>inlet.flow</code> with a flat (0), parabolic (1) or Womersley (2) profile, scaled so that the discrete \
          flux is exactly the flow. The Womersley profile is that of <code>womersley_mean</code> plus one harmonic of frequency \
          <code>womersley_frequency</code>, whose phase comes from <code>inlet.flow</code> and <code>inlet.flow_rate</code>.</p>\
+         <p>With <code>inlet = \"pressure\"</code> in the config the inlet is instead a traction boundary with the mean pressure \
+         <code>inlet.pressure</code> (no backflow stabilization there), and <code>inlet.flow</code> is the flow that enters.</p>\
          <p>Outlet: the pressure <code>outlet.pressure</code> from a lumped model, as the traction &mu;&part;u/&part;n &minus; pn = &minus;P n, with \
          backflow stabilization &beta;&rho;(u&middot;n)<sub>&minus;</sub>u where flow enters (&beta; = <code>backflow</code>).</p>\
          <p><code>wall.force</code> is the consistent nodal force of the blood on each wall node: minus the residual of the node's momentum \
@@ -138,24 +189,35 @@ impl Model for Fluid3dFmu {
     }
 
     fn declare(t: &mut VariableTable, config: &Fluid3dConfig) -> Vars {
-        let mesh = config.mesh().expect("the geometry was checked when the config was read");
+        let mesh = config.geometry.mesh().expect("the geometry was checked when the config was read");
         let n = mesh.wall_nodes.len();
-        let probes = config.probes.len();
+        let probes = config.geometry.probes.len();
+        let wall_velocity = t.input_vec("wall.velocity", 3 * n, "cm/s", 0.0, "Wall velocity, x y z per wall node");
+        let inlet = match config.inlet {
+            InletKind::Flow => InletVars::Flow {
+                flow: t.input("inlet.flow", "cm3/s", 0.0, "Flow entering through the inlet"),
+                flow_rate: t.input("inlet.flow_rate", "cm3/s2", 0.0, "dQ/dt of the inlet flow (Womersley profile only)"),
+                pressure: t.output("inlet.pressure", "dyn/cm2", Feedthrough::None, "Mean pressure over the inlet"),
+            },
+            InletKind::Pressure => InletVars::Pressure {
+                pressure: t.input("inlet.pressure", "dyn/cm2", 0.0, "Mean pressure on the inlet"),
+                flow: t.output("inlet.flow", "cm3/s", Feedthrough::None, "Flow entering through the inlet"),
+            },
+        };
         Vars {
             config: config.clone(),
-            wall_velocity: t.input_vec("wall.velocity", 3 * n, "cm/s", 0.0, "Wall velocity, x y z per wall node"),
-            inlet_flow: t.input("inlet.flow", "cm3/s", 0.0, "Flow entering through the inlet"),
-            inlet_flow_rate: t.input("inlet.flow_rate", "cm3/s2", 0.0, "dQ/dt of the inlet flow (Womersley profile only)"),
+            wall_velocity,
+            inlet,
             outlet_pressure: t.input("outlet.pressure", "dyn/cm2", 0.0, "Outlet pressure, from the lumped outlet"),
             wall_force: t.output_vec("wall.force", 3 * n, "dyn", Feedthrough::None, "Force of the blood on each wall node, x y z"),
             outlet_flow: t.output("outlet.flow", "cm3/s", Feedthrough::None, "Flow leaving through the outlet"),
-            inlet_pressure: t.output("inlet.pressure", "dyn/cm2", Feedthrough::None, "Mean pressure over the inlet"),
             probe_pressure: (1..=probes).map(|k| t.output(&format!("probe[{k}].pressure"), "dyn/cm2", Feedthrough::None, "Mean pressure over the probe's section")).collect(),
             probe_flow: (1..=probes).map(|k| t.output(&format!("probe[{k}].flow"), "cm3/s", Feedthrough::None, "Flow through the probe's section")).collect(),
             probe_velocity: (1..=probes).map(|k| t.output(&format!("probe[{k}].velocity"), "cm/s", Feedthrough::None, "Axial velocity at the section's centre")).collect(),
             rho: t.parameter("rho", "g/cm3", 1.06, Range::POSITIVE, "Blood density"),
             mu: t.parameter("mu", "P", 0.04, Range::POSITIVE, "Blood viscosity"),
             backflow: t.parameter("backflow", "", 0.2, Range::closed(0.0, 1.0), "Backflow stabilization coefficient beta at the outlet"),
+            transient_tau: t.integer_parameter("transient_tau", 0, 0, 1, "1: the stabilization parameter tau holds the 2 rho/dt term (first order in time; for pressure waves at small steps)"),
             profile: t.integer_parameter("inlet_profile", 1, 0, 2, "Inlet profile: 0 flat, 1 parabolic, 2 Womersley"),
             womersley_frequency: t.parameter("womersley_frequency", "1/s", 1.0, Range::POSITIVE, "Frequency of the flow's harmonic (inlet_profile = 2)"),
             womersley_mean: t.parameter("womersley_mean", "cm3/s", 0.0, Range::ANY, "Mean of the inlet flow (inlet_profile = 2)"),
@@ -166,24 +228,30 @@ impl Model for Fluid3dFmu {
     }
 
     fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
-        let mesh = v.config.mesh().map_err(ModelError::Numerical)?;
+        let mesh = v.config.geometry.mesh().map_err(ModelError::Numerical)?;
         let (rho, mu) = (io.get(v.rho), io.get(v.mu));
         let profile = match io.integer(v.profile) {
             0 => Profile::Flat,
             1 => Profile::Parabolic,
             _ => Profile::Womersley { omega: 2.0 * std::f64::consts::PI * io.get(v.womersley_frequency), mean: io.get(v.womersley_mean), rho, mu },
         };
-        let inlet = InletProfile::new(&mesh, profile);
         let mut dirichlet = mesh.wall_nodes.clone();
-        dirichlet.extend(&inlet.nodes);
-        let boundaries = Boundaries { dirichlet, traction: vec![mesh.outlet.clone()] };
-        let mut ns = NavierStokes::new(NsParams { rho, mu, backflow: io.get(v.backflow) }, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?;
+        let (inlet, boundaries) = match v.inlet {
+            InletVars::Flow { .. } => {
+                let inlet = InletProfile::new(&mesh, profile);
+                dirichlet.extend(&inlet.nodes);
+                (Some(inlet), Boundaries { dirichlet, traction: vec![mesh.outlet.clone()], ..Default::default() })
+            }
+            // Traction boundary 1, where flow is meant to enter.
+            InletVars::Pressure { .. } => (None, Boundaries { dirichlet, traction: vec![mesh.outlet.clone(), mesh.inlet.clone()], inflow: vec![1] }),
+        };
+        let mut ns = NavierStokes::new(NsParams { rho, mu, backflow: io.get(v.backflow), transient_tau: io.integer(v.transient_tau) == 1 }, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?;
         let p = io.get(v.outlet_pressure);
         ns.state.p.iter_mut().for_each(|x| *x = p);
-        if io.integer(v.initial) == 1 {
+        if let (1, Some(inlet), InletVars::Flow { flow, flow_rate, .. }) = (io.integer(v.initial), &inlet, v.inlet) {
             // The inlet's profile in every section (exact for a straight tube in steady or
             // Womersley flow).
-            let speeds = inlet.speeds(io.get(v.inlet_flow), io.get(v.inlet_flow_rate));
+            let speeds = inlet.speeds(io.get(flow), io.get(flow_rate));
             let per_slice = mesh.per_slice();
             for (k, slice) in mesh.slices.iter().enumerate() {
                 for (&i, &speed) in inlet.nodes.iter().zip(&speeds) {
@@ -191,14 +259,16 @@ impl Model for Fluid3dFmu {
                 }
             }
         }
-        let probe_slices: Vec<usize> = v.config.probes.iter().map(|&s| mesh.nearest_slice(s)).collect();
+        let probe_slices: Vec<usize> = v.config.geometry.probes.iter().map(|&s| mesh.nearest_slice(s)).collect();
         let probe_sections = probe_slices.iter().map(|&k| mesh.section(k)).collect();
         let dir = io.string(v.output_dir);
         let given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
+        let pressures = vec![p; if inlet.is_some() { 1 } else { 2 }];
         let fmu = Fluid3dFmu {
             ns,
             inlet,
             given,
+            pressures,
             probe_slices,
             probe_sections,
             snapshot_interval: io.get(v.snapshot_interval),
@@ -225,11 +295,13 @@ impl Model for Fluid3dFmu {
         for d in 0..n {
             self.given[d] = [0, 1, 2].map(|c| io.input_at(v.wall_velocity.at(3 * d + c), h));
         }
-        let q = io.input_at(v.inlet_flow, h);
-        let q_rate = io.input_at(v.inlet_flow_rate, h);
-        self.inlet.velocities(q, q_rate, &mut self.given[n..]);
-        let p_out = io.input_at(v.outlet_pressure, h);
-        self.ns.step(h, &self.given, &[p_out]).map_err(|e| ModelError::Numerical(format!("3D fluid at t = {}: {e}", step.tc + h)))?;
+        self.pressures[0] = io.input_at(v.outlet_pressure, h);
+        match (v.inlet, &self.inlet) {
+            (InletVars::Flow { flow, flow_rate, .. }, Some(profile)) => profile.velocities(io.input_at(flow, h), io.input_at(flow_rate, h), &mut self.given[n..]),
+            (InletVars::Pressure { pressure, .. }, None) => self.pressures[1] = io.input_at(pressure, h),
+            _ => unreachable!("the inlet's variables and profile are made together"),
+        }
+        self.ns.step(h, &self.given, &self.pressures).map_err(|e| ModelError::Numerical(format!("3D fluid at t = {}: {e}", step.tc + h)))?;
         self.write_all_outputs(v, io);
         if self.snapshot_interval > 0.0 {
             let due = ((step.tc + h) / self.snapshot_interval + 1e-9).floor() as u64;
@@ -251,6 +323,6 @@ impl Model for Fluid3dFmu {
     }
 
     fn generated_resources(config: &Fluid3dConfig) -> Result<fmi::ResourceFiles, String> {
-        Ok(vec![("wall-mesh.vtu".into(), vtu::wall_mesh(&config.mesh()?).into_bytes())])
+        Ok(vec![("wall-mesh.vtu".into(), vtu::wall_mesh(&config.geometry.mesh()?).into_bytes())])
     }
 }

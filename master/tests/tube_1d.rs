@@ -6,24 +6,8 @@ mod common;
 
 use common::*;
 
-const AMPLITUDE: f64 = 1.3332e4;
-
 fn scene() -> std::path::PathBuf {
     root().join("scenes/tube-1d.toml")
-}
-
-/// Time at which a probe's pressure first reaches half the pulse, interpolated.
-fn arrival(header: &[String], rows: &[Vec<f64>], probe: usize) -> f64 {
-    let col = column(header, &format!("fluid.probe[{probe}].pressure"));
-    let k = rows.iter().position(|r| r[col] > 0.5 * AMPLITUDE).expect("the pulse reaches the probe");
-    let (a, b) = (&rows[k - 1], &rows[k]);
-    a[0] + (0.5 * AMPLITUDE - a[col]) / (b[col] - a[col]) * (b[0] - a[0])
-}
-
-/// Wave speed between the probes at L/4 and 3L/4.
-fn wave_speed(dir: &std::path::Path) -> f64 {
-    let (h, rows) = csv(&dir.join("series.csv"));
-    2.5 / (arrival(&h, &rows, 4) - arrival(&h, &rows, 2))
 }
 
 #[test]

@@ -127,6 +127,19 @@ impl TubeGeometry {
     pub fn mesh(&self) -> Result<TubeMesh, String> {
         TubeMesh::sweep(&self.line, &self.spec)
     }
+
+    /// A component's config that is the geometry plus keys of its own: those keys go into the
+    /// second table, the rest must be a valid geometry.
+    pub fn split(mut table: toml::Table, own: &[&str]) -> Result<(TubeGeometry, toml::Table), String> {
+        let mut rest = toml::Table::new();
+        for key in own {
+            if let Some(v) = table.remove(*key) {
+                rest.insert(key.to_string(), v);
+            }
+        }
+        let geometry = TubeGeometry::deserialize(table).map_err(|e| format!("{} (or one of: {})", e.to_string().trim(), own.join(", ")))?;
+        Ok((geometry, rest))
+    }
 }
 
 #[cfg(test)]

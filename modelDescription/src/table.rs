@@ -219,12 +219,17 @@ impl VariableTable {
 
     /// A vector of continuous Real inputs `name[1..=len]`, all starting at `start`.
     pub fn input_vec(&mut self, name: &str, len: usize, unit: &str, start: f64, description: &str) -> RealVec {
+        self.input_vec_starting(name, &vec![start; len], unit, description)
+    }
+
+    /// A vector of continuous Real inputs `name[1..=len]`, each with its own start value.
+    pub fn input_vec_starting(&mut self, name: &str, starts: &[f64], unit: &str, description: &str) -> RealVec {
         let mut first = None;
-        for i in 0..len {
+        for (i, &start) in starts.iter().enumerate() {
             let vr = self.input(&format!("{name}[{}]", i + 1), unit, start, description);
             first.get_or_insert(vr.0);
         }
-        RealVec { first: first.expect("a vector has at least one element"), len: len as u32 }
+        RealVec { first: first.expect("a vector has at least one element"), len: starts.len() as u32 }
     }
 
     /// A continuous Real output computed by the model; `feedthrough` names the inputs it

@@ -4,10 +4,11 @@
 
 pub mod fmu;
 pub mod membrane;
+pub mod membrane_fmu;
 pub mod ring;
 pub mod tridiagonal;
 
 /// The wall components, for packaging.
 pub fn components() -> Vec<fmi::describe::Component> {
-    vec![fmi::component!("solid-ring", "solid-ring", fmu::RingFmu, "", &[])]
+    vec![fmi::component!("solid-ring", "solid-ring", fmu::RingFmu, "", &[]), fmi::component!("solid-membrane", "solid-membrane", membrane_fmu::MembraneFmu, "", &[])]
 }

@@ -108,7 +108,7 @@ impl NavierStokes {
                         d => (0..3).for_each(|k| self.reaction_rhs[d as usize][k] += load[k]),
                     }
                 }
-                if !matrix || beta == 0.0 {
+                if !matrix || beta == 0.0 || !boundary.backflow {
                     continue;
                 }
                 let mean: Point = [0, 1, 2].map(|k| t.iter().map(|&i| self.convection[i][k]).sum::<f64>() / 3.0);

@@ -49,6 +49,8 @@ pub struct StepCoefficients {
     pub dt: f64,
     /// ∂u/∂t ≈ a0 u/dt − history.
     pub a0: f64,
+    /// Whether τ holds the 2ρ/Δt term.
+    pub transient_tau: bool,
 }
 
 /// The element terms of node pair (a, b), with the convecting velocity of the element:
@@ -82,8 +84,11 @@ impl ElementState {
         let mean: Point = [0, 1, 2].map(|i| (conv[0][i] + conv[1][i] + conv[2][i] + conv[3][i]) / 4.0);
         let speed = dot(mean, mean).sqrt();
         let h = tet.size;
-        // No 2ρ/Δt term: with it, τ ∝ Δt and the stabilization would be first order in time.
-        let tau = ((2.0 * c.rho * speed / h).powi(2) + (12.0 * c.mu / (h * h)).powi(2)).powf(-0.5);
+        // The 2ρ/Δt term is optional: with it τ ∝ Δt at small steps and the stabilization is
+        // first order in time; without it, τ ≈ h²/(12μ) is large at small steps and the
+        // stabilization's inconsistency damps and speeds up pressure waves.
+        let transient = if c.transient_tau { (2.0 * c.rho / c.dt).powi(2) } else { 0.0 };
+        let tau = (transient + (2.0 * c.rho * speed / h).powi(2) + (12.0 * c.mu / (h * h)).powi(2)).powf(-0.5);
         let v20 = tet.volume / 20.0;
         let weighted = [0, 1, 2, 3].map(|a| [0, 1, 2].map(|i| v20 * (4.0 * mean[i] + conv[a][i])));
         let streamline = [0, 1, 2, 3].map(|a| dot(mean, tet.grad[a]));

@@ -5,9 +5,10 @@
 //! steps, u* = (1 + ω) uⁿ − ω uⁿ⁻¹ with ω = Δtₙ/Δtₙ₋₁, so that each step is one linear
 //! Oseen problem and the scheme is second order. PSPG makes equal-order velocity and
 //! pressure stable and SUPG the convection (Tezduyar 1992), with
-//! τ = ((2ρ|ū|/h)² + (12μ/h²)²)^(−1/2). τ holds no 2ρ/Δt term: PSPG is not consistent for
-//! P1 (the strong viscous term vanishes), and with τ ∝ Δt that inconsistency would be O(Δt),
-//! making the scheme first order in time.
+//! τ = ((2ρ|ū|/h)² + (12μ/h²)²)^(−1/2). By default τ holds no 2ρ/Δt term: PSPG is not
+//! consistent for P1 (the strong viscous term vanishes), and with τ ∝ Δt that inconsistency
+//! would be O(Δt), making the scheme first order in time. Pressure waves at small steps need
+//! the term (`NsParams::transient_tau`).
 //!
 //! Boundaries: velocity is given on the Dirichlet nodes (the wall, and the inlet when it takes
 //! a flow); each traction boundary (outlets, and the inlet when it takes a pressure) carries a
@@ -44,14 +45,21 @@ pub struct NsParams {
     pub mu: f64,
     /// Backflow stabilization coefficient β (0 to 1; svMultiPhysics uses 0.2).
     pub backflow: f64,
+    /// Put the 2ρ/Δt term into τ (Tezduyar's τ). Off (the default), the scheme is second order
+    /// in time, right for slow flows at large steps. On, for pressure waves at small steps:
+    /// without it the pressure-wave tube's pulse loses half its amplitude over 2.5 cm and its
+    /// front runs at 940 instead of 555 cm/s (docs/fsi-3d.md).
+    pub transient_tau: bool,
 }
 
 /// Where each boundary is: the Dirichlet nodes and the traction boundaries' triangles
-/// (outward by their orientation).
-#[derive(Debug, Clone)]
+/// (outward by their orientation). `inflow` lists the traction boundaries where flow is meant
+/// to enter (a pressure inlet): they get no backflow stabilization.
+#[derive(Debug, Clone, Default)]
 pub struct Boundaries {
     pub dirichlet: Vec<usize>,
     pub traction: Vec<Vec<[usize; 3]>>,
+    pub inflow: Vec<usize>,
 }
 
 /// The time-stepped state: velocity at the last two steps, pressure, the last step length,
@@ -78,6 +86,7 @@ pub struct StepTimes {
 struct Traction {
     triangles: Vec<[usize; 3]>,
     area_vectors: Vec<Point>,
+    backflow: bool,
 }
 
 pub struct NavierStokes {
@@ -152,9 +161,10 @@ impl NavierStokes {
         let traction = boundaries
             .traction
             .into_iter()
-            .map(|triangles| {
+            .enumerate()
+            .map(|(k, triangles)| {
                 let area_vectors = triangles.iter().map(|t| area_vector(t.map(|i| nodes[i]))).collect();
-                Traction { triangles, area_vectors }
+                Traction { triangles, area_vectors, backflow: !boundaries.inflow.contains(&k) }
             })
             .collect();
         let symbolic_lu = factorize_symbolic_lu(pattern.symbolic.as_ref(), Default::default()).map_err(|e| format!("symbolic LU: {e:?}"))?;
@@ -195,7 +205,7 @@ impl NavierStokes {
     pub fn step(&mut self, dt: f64, given: &[Point], pressures: &[f64]) -> Result<(), String> {
         assert_eq!(given.len(), self.dirichlet.len(), "one velocity per Dirichlet node");
         assert_eq!(pressures.len(), self.traction.len(), "one pressure per traction boundary");
-        let NsParams { rho, mu, .. } = self.params;
+        let NsParams { rho, mu, transient_tau, .. } = self.params;
         let s = &self.state;
         let (a0, a1, a2, w) = match s.dt_old {
             Some(old) => {
@@ -210,7 +220,7 @@ impl NavierStokes {
                 self.history[i][c] = (a1 * s.u[i][c] - a2 * s.u_old[i][c]) / dt;
             }
         }
-        let coefficients = StepCoefficients { rho, mu, dt, a0 };
+        let coefficients = StepCoefficients { rho, mu, dt, a0, transient_tau };
         let reuse = matches!(&self.factored, Some((c, conv)) if *c == coefficients && *conv == self.convection);
         let clock = std::time::Instant::now();
         self.assemble(&coefficients, given, pressures, !reuse);

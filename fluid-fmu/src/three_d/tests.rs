@@ -12,7 +12,7 @@ const ORDER_LOW: f64 = 1.4;
 const ORDER_HIGH: f64 = 1.9;
 
 fn params() -> NsParams {
-    NsParams { rho: RHO, mu: MU, backflow: 0.2 }
+    NsParams { rho: RHO, mu: MU, backflow: 0.2, transient_tau: false }
 }
 
 /// Radial distance of a node from its slice's centre.
@@ -32,7 +32,7 @@ fn inlet_interior(m: &TubeMesh) -> Vec<usize> {
 fn flow_driven(m: &TubeMesh) -> NavierStokes {
     let mut dirichlet = m.wall_nodes.clone();
     dirichlet.extend(inlet_interior(m));
-    NavierStokes::new(params(), m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet, traction: vec![m.outlet.clone()] }).unwrap()
+    NavierStokes::new(params(), m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet, traction: vec![m.outlet.clone()], ..Default::default() }).unwrap()
 }
 
 /// Steady Poiseuille flow with the exact parabolic profile at the inlet: relative errors of
@@ -92,7 +92,7 @@ fn a_fluid_at_rest_in_a_bend_pushes_the_wall_with_the_pressure_times_the_end_are
     let spec = TubeSpec { radius: 0.5, around: 12, rings: 2, along: 12 };
     let m = TubeMesh::sweep(&Centreline::arc(2.0, PI / 2.0, 48), &spec).unwrap();
     let p0 = 1.0e4;
-    let mut ns = NavierStokes::new(params(), m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet: m.wall_nodes.clone(), traction: vec![m.inlet.clone(), m.outlet.clone()] }).unwrap();
+    let mut ns = NavierStokes::new(params(), m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet: m.wall_nodes.clone(), traction: vec![m.inlet.clone(), m.outlet.clone()], ..Default::default() }).unwrap();
     let given = vec![[0.0; 3]; m.wall_nodes.len()];
     for _ in 0..2 {
         ns.step(1e-3, &given, &[p0, p0]).unwrap();
@@ -118,7 +118,7 @@ fn the_nodal_wall_force_of_a_shear_flow_is_its_traction_integrated_against_each_
     let (gamma, p0) = (50.0, 2.0e3);
     let field = |p: Point| [0.0, 0.0, gamma * p[0]];
     let no_backflow = NsParams { backflow: 0.0, ..params() };
-    let mut ns = NavierStokes::new(no_backflow, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet: m.wall_nodes.clone(), traction: vec![m.inlet.clone(), m.outlet.clone()] }).unwrap();
+    let mut ns = NavierStokes::new(no_backflow, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet: m.wall_nodes.clone(), traction: vec![m.inlet.clone(), m.outlet.clone()], ..Default::default() }).unwrap();
     for (i, p) in m.nodes.iter().enumerate() {
         ns.state.u[i] = field(*p);
         ns.state.u_old[i] = field(*p);
@@ -163,7 +163,7 @@ fn womersley(spec: &TubeSpec, length: f64, steps_per_period: usize, periods: usi
     let mut dirichlet = m.wall_nodes.clone();
     dirichlet.extend(&inlet.nodes);
     let no_backflow = NsParams { backflow: 0.0, ..params() };
-    let mut ns = NavierStokes::new(no_backflow, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet: dirichlet.clone(), traction: vec![m.outlet.clone()] }).unwrap();
+    let mut ns = NavierStokes::new(no_backflow, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet: dirichlet.clone(), traction: vec![m.outlet.clone()], ..Default::default() }).unwrap();
     let steady = Womersley::new(r, 1e-9, RHO, MU);
     // Start from the exact field everywhere, at t = 0 and t = −Δt.
     let period = 2.0 * PI / omega;

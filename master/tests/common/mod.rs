@@ -53,6 +53,23 @@ pub fn column(header: &[String], name: &str) -> usize {
     header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"))
 }
 
+/// The pressure-wave tube's inlet pulse (dyn/cm²).
+pub const AMPLITUDE: f64 = 1.3332e4;
+
+/// Time at which a probe's pressure first reaches half the pulse, interpolated.
+pub fn arrival(header: &[String], rows: &[Vec<f64>], probe: usize) -> f64 {
+    let col = column(header, &format!("fluid.probe[{probe}].pressure"));
+    let k = rows.iter().position(|r| r[col] > 0.5 * AMPLITUDE).expect("the pulse reaches the probe");
+    let (a, b) = (&rows[k - 1], &rows[k]);
+    a[0] + (0.5 * AMPLITUDE - a[col]) / (b[col] - a[col]) * (b[0] - a[0])
+}
+
+/// Wave speed of the pressure-wave tube between its probes at L/4 and 3L/4 (2 and 4).
+pub fn wave_speed(dir: &Path) -> f64 {
+    let (h, rows) = csv(&dir.join("series.csv"));
+    2.5 / (arrival(&h, &rows, 4) - arrival(&h, &rows, 2))
+}
+
 pub fn summary(out: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }

@@ -1,0 +1,107 @@
+//! The pressure-wave tube in 3D (scenes/tube-3d.toml): fluid-3d and solid-membrane through the
+//! master. The wave speed against the band 548–574 cm/s and the 1D model on the same tube, the
+//! fluid's volume change against the wall's swept volume, the supported variant, and the
+//! coupling: IQN-ILS against Aitken at Δt = 1e-4 (iterations pinned), explicit coupling
+//! diverging.
+
+mod common;
+
+use common::*;
+
+fn scene(name: &str) -> std::path::PathBuf {
+    root().join("scenes").join(format!("{name}.toml"))
+}
+
+/// The largest |V_f − V_s| over the run against the largest |V_s|: V_f the fluid's volume
+/// change, ∫ (inflow − outflow) dt by the trapezoidal rule (the wall's mid-point rule), V_s
+/// the wall's swept volume ∫ y·n dS.
+fn volume_mismatch(dir: &std::path::Path) -> f64 {
+    let (h, rows) = csv(&dir.join("series.csv"));
+    let (qi, qo, swept) = (column(&h, "fluid.inlet.flow"), column(&h, "fluid.outlet.flow"), column(&h, "wall.wall.swept_volume"));
+    let (mut fluid, mut worst, mut largest) = (0.0, 0.0_f64, 0.0_f64);
+    for w in rows.windows(2) {
+        fluid += 0.5 * (w[1][0] - w[0][0]) * (w[0][qi] - w[0][qo] + w[1][qi] - w[1][qo]);
+        worst = worst.max((fluid - w[1][swept]).abs());
+        largest = largest.max(w[1][swept].abs());
+    }
+    worst / largest
+}
+
+#[test]
+fn the_3d_wave_travels_at_the_tube_speed_and_the_wall_sweeps_the_fluid_volume() {
+    let dir = scratch("tube-3d");
+    let out = run(&scene("tube-3d"), &dir, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let c3 = wave_speed(&dir);
+    let dir1 = scratch("tube-3d-vs-1d");
+    let out = run(&scene("tube-1d"), &dir1, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let c1 = wave_speed(&dir1);
+    eprintln!("tube-3d: wave speed {c3:.1} cm/s; the 1D model on the same tube {c1:.1} cm/s ({:+.2}%)", 100.0 * (c3 / c1 - 1.0));
+    assert!(c3 > 548.0 * 0.95 && c3 < 574.0 * 1.05, "wave speed {c3} cm/s outside 5% of 548-574");
+    assert!((c3 / c1 - 1.0).abs() < 0.05, "3D {c3} against 1D {c1}");
+    // Measured 557.5: pinned to 1%, so that a change to either solver shows.
+    assert!((c3 / 557.5 - 1.0).abs() < 0.01, "{c3}");
+
+    let mismatch = volume_mismatch(&dir);
+    eprintln!("tube-3d: fluid volume change against the wall's swept volume: {mismatch:.2e}");
+    assert!(mismatch < 1e-6, "{mismatch}");
+
+    // IQN-ILS, 8 steps reused: measured 949 iterations over 100 steps.
+    let s = summary(&dir);
+    assert_eq!(s["steps"], 100);
+    let total = s["iterations_total"].as_u64().unwrap();
+    assert!((900..=1000).contains(&total), "IQN-ILS: {total} iterations");
+}
+
+#[test]
+fn tissue_support_speeds_up_the_3d_wave() {
+    let dir = scratch("tube-3d-supported");
+    let out = run(&scene("tube-3d-supported"), &dir, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let c3 = wave_speed(&dir);
+    let dir1 = scratch("tube-3d-supported-1d");
+    let out = run(&scene("tube-1d"), &dir1, &["--set", "components.wall.parameters={ R0 = 0.5, h = 0.1, E = 3e6, nu = 0.3, rho_s = 1.2, \"region[1].k_s\" = 1e6 }"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let c1 = wave_speed(&dir1);
+    let law = 574.17 * (1.0 + 1e6 * (1.0 - 0.09) * 0.25 / 3e5_f64).sqrt();
+    eprintln!("tube-3d-supported: wave speed {c3:.1} cm/s; 1D {c1:.1}; tube law {law:.1} ({:+.2}%, {:+.2}%)", 100.0 * (c3 / c1 - 1.0), 100.0 * (c3 / law - 1.0));
+    // Measured 702.9, 6.2% below 1D and 7.6% below the tube law: the short pulse (about 2.7R
+    // long) is dispersed by the radial inertia of the blood, which the 1D model has not.
+    assert!((c3 / 702.9 - 1.0).abs() < 0.01, "{c3}");
+    assert!(c3 < c1 && c3 > 0.9 * law, "{c3} against 1D {c1} and the tube law {law}");
+    assert!(volume_mismatch(&dir) < 1e-6);
+}
+
+#[test]
+fn iqn_ils_needs_fewer_iterations_than_aitken_and_explicit_coupling_diverges() {
+    // The first 3 ms at Δt = 1e-4: the pulse enters; ρf μ_max/(ρs h) ≈ 42 here.
+    let mut mean = Vec::new();
+    for acceleration in ["iqn-ils", "aitken"] {
+        let dir = scratch(&format!("tube-3d-{acceleration}"));
+        let set = format!("coupling.acceleration={acceleration}");
+        let out = run(&scene("tube-3d"), &dir, &["--set", "time.stop=0.003", "--set", &set]);
+        assert!(out.status.success(), "{acceleration}: {}", stderr(&out));
+        let s = summary(&dir);
+        assert_eq!(s["steps"], 30);
+        let m = s["iterations_mean"].as_f64().unwrap();
+        eprintln!("tube-3d, {acceleration}: {m:.2} iterations per step");
+        mean.push(m);
+    }
+    assert!(mean[0] < mean[1], "IQN-ILS {} against Aitken {}", mean[0], mean[1]);
+    // Measured: IQN-ILS 9.5, Aitken 50.1 (first ω = 0.05).
+    assert!((8.0..11.0).contains(&mean[0]), "IQN-ILS {}", mean[0]);
+    assert!((45.0..55.0).contains(&mean[1]), "Aitken {}", mean[1]);
+
+    let dir = scratch("tube-3d-explicit");
+    let out = run(&scene("tube-3d"), &dir, &["--set", "time.stop=0.003", "--set", "coupling.scheme=explicit"]);
+    assert_eq!(out.status.code(), Some(3), "explicit coupling should be reported as diverged: {}", stderr(&out));
+    let s = summary(&dir);
+    assert_eq!(s["status"], "diverged");
+    let message = s["message"].as_str().unwrap();
+    assert!(message.contains("residual"), "{message}");
+    // The steps before the failure are on disk.
+    let (_, rows) = csv(&dir.join("series.csv"));
+    assert!(rows.len() >= 5, "{} rows", rows.len());
+    eprintln!("tube-3d, explicit: {message}");
+}

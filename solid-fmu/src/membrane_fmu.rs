@@ -1,0 +1,396 @@
+//! The membrane wall as an FMU, on the wall of a tube meshed from its config
+//! (resources/config.toml: the fluid's geometry, plus support regions and probe angles). The
+//! wall mesh both components share is in resources/wall-mesh.vtu.
+//!
+//! Inputs: `wall.force[3N]` (the blood's nodal force), `root.translation[3]`,
+//! `root.rotation[3]`, `root.center[3]` (the heart's rigid motion, for the inlet ring).
+//! Outputs: `wall.velocity[3N]`, `wall.displacement[3N]`, `wall.swept_volume`,
+//! `inlet_ring.displacement[3]` (its mean), and per probe the radial displacement.
+
+use std::f64::consts::PI;
+
+use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
+use fmi::model_description::ModelInfo;
+use fmi::{Context, Io, Model, ModelError, Step};
+use mesh::geometry::TubeGeometry;
+use mesh::tube::TubeMesh;
+use mesh::vtu::{self, Cells, Field};
+use serde::{Deserialize, Serialize};
+
+use crate::membrane::{EdgeSupport, Membrane, MembraneParams, MembraneState, Patch, Point};
+
+/// A part of the wall with its own thickness and support: arc lengths [from, to] (cm) and,
+/// optionally, angles [angle_from, angle_to] (degrees from the frame's first normal; from >
+/// to wraps through 0). A triangle belongs to the last region that holds its centroid.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallRegion {
+    pub name: String,
+    pub from: f64,
+    pub to: f64,
+    #[serde(default)]
+    pub angle_from: Option<f64>,
+    #[serde(default)]
+    pub angle_to: Option<f64>,
+}
+
+impl WallRegion {
+    fn holds(&self, s: f64, angle_deg: f64) -> bool {
+        let along = self.from - 1e-9 <= s && s <= self.to + 1e-9;
+        let around = match (self.angle_from, self.angle_to) {
+            (Some(a0), Some(a1)) if a0 <= a1 => a0 <= angle_deg && angle_deg <= a1,
+            (Some(a0), Some(a1)) => angle_deg >= a0 || angle_deg <= a1,
+            _ => true,
+        };
+        along && around
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WallKeys {
+    #[serde(default)]
+    regions: Vec<WallRegion>,
+    #[serde(default)]
+    probe_angles: Vec<f64>,
+}
+
+/// The tube's geometry (as for the 3D fluid) and the wall's own keys: `regions` and
+/// `probe_angles` (degrees; each probe position is measured at each angle, default 0).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(try_from = "toml::Table")]
+pub struct MembraneConfig {
+    pub geometry: TubeGeometry,
+    pub regions: Vec<WallRegion>,
+    pub probe_angles: Vec<f64>,
+}
+
+impl TryFrom<toml::Table> for MembraneConfig {
+    type Error = String;
+    fn try_from(table: toml::Table) -> Result<Self, String> {
+        let (geometry, own) = TubeGeometry::split(table, &["regions", "probe_angles"])?;
+        let keys = WallKeys::deserialize(own).map_err(|e| e.to_string().trim().to_string())?;
+        let length = geometry.line.length();
+        for r in &keys.regions {
+            if !(r.from <= r.to) || r.from < 0.0 || r.to > length + 1e-9 {
+                return Err(format!("region '{}' = [{}, {}] is not an interval within [0, {length}]", r.name, r.from, r.to));
+            }
+            if r.angle_from.is_some() != r.angle_to.is_some() {
+                return Err(format!("region '{}': give both angle_from and angle_to, or neither", r.name));
+            }
+        }
+        let probe_angles = if keys.probe_angles.is_empty() { vec![0.0] } else { keys.probe_angles };
+        Ok(MembraneConfig { geometry, regions: keys.regions, probe_angles })
+    }
+}
+
+impl Default for MembraneConfig {
+    fn default() -> Self {
+        MembraneConfig { geometry: TubeGeometry::default(), regions: Vec::new(), probe_angles: vec![0.0] }
+    }
+}
+
+#[derive(Clone)]
+pub struct Vars {
+    config: MembraneConfig,
+    force: RealVec,
+    translation: RealVec,
+    rotation: RealVec,
+    center: RealVec,
+    velocity: RealVec,
+    displacement: RealVec,
+    swept_volume: RealVar,
+    ring_displacement: RealVec,
+    probes: Vec<RealVar>,
+    h: RealVar,
+    e: RealVar,
+    nu: RealVar,
+    rho_s: RealVar,
+    shear_factor: RealVar,
+    viscous_time: RealVar,
+    /// (k_s, c_s, p0, h) per region.
+    region: Vec<[RealVar; 4]>,
+    inlet_ring: [RealVar; 2],
+    outlet_ring: [RealVar; 2],
+    clamped: IntegerVar,
+    snapshot_interval: RealVar,
+    output_dir: StringVar,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MembraneFmuState {
+    wall: MembraneState,
+    snapshots: u64,
+}
+
+pub struct MembraneFmu {
+    mesh: TubeMesh,
+    wall: Membrane,
+    inlet: Vec<usize>,
+    /// Per probe: wall node and its outward radial unit vector.
+    probes: Vec<(usize, Point)>,
+    force: [Vec<f64>; 2],
+    target: [Vec<f64>; 2],
+    snapshot_interval: f64,
+    output_dir: Option<std::path::PathBuf>,
+    snapshots: u64,
+}
+
+/// Unit vector from the slice centre to wall node i.
+fn radial(mesh: &TubeMesh, i: usize) -> Point {
+    let x = mesh.nodes[mesh.wall_nodes[i]];
+    let c = mesh.slices[i / mesh.spec.around].centre;
+    let r = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
+    let l = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+    r.map(|v| v / l)
+}
+
+impl MembraneFmu {
+    /// y_b = T + θ × (X − c) on every node (read only on the inlet ring): the linear membrane's
+    /// rigid motion. c = root.center − root.translation.
+    fn fill_target(&mut self, v: &Vars, io: &Io, at: f64, slot: usize) {
+        let get = |vec: RealVec| -> Point { [0, 1, 2].map(|d| io.input_at(vec.at(d), at)) };
+        let (t, theta, now) = (get(v.translation), get(v.rotation), get(v.center));
+        let c = [0, 1, 2].map(|d| now[d] - t[d]);
+        for &i in &self.inlet {
+            let r = self.wall.nodes()[i].iter().zip(&c).map(|(x, c)| x - c).collect::<Vec<f64>>();
+            let q = [theta[1] * r[2] - theta[2] * r[1], theta[2] * r[0] - theta[0] * r[2], theta[0] * r[1] - theta[1] * r[0]];
+            for d in 0..3 {
+                self.target[slot][3 * i + d] = t[d] + q[d];
+            }
+        }
+    }
+
+    fn snapshot(&self, k: u64) -> Result<(), ModelError> {
+        let Some(dir) = &self.output_dir else { return Ok(()) };
+        let s = &self.wall.state;
+        let radial_displacement: Vec<f64> = (0..self.mesh.wall_nodes.len()).map(|i| (0..3).map(|d| s.y[3 * i + d] * radial(&self.mesh, i)[d]).sum()).collect();
+        let fields = [
+            Field { name: "displacement", components: 3, values: &s.y },
+            Field { name: "velocity", components: 3, values: &s.u },
+            Field { name: "radial_displacement", components: 1, values: &radial_displacement },
+        ];
+        let path = dir.join(format!("wall-{k:05}.vtu"));
+        vtu::write(&path, self.wall.nodes(), Cells::Triangles(self.wall.triangles()), &fields, &[])
+            .map_err(|e| ModelError::Resource { path: path.clone(), message: format!("cannot write the snapshot: {e}") })
+    }
+}
+
+impl Model for MembraneFmu {
+    type Config = MembraneConfig;
+    type Vars = Vars;
+    type State = MembraneFmuState;
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "solid-membrane".into(),
+            model_identifier: "solid_membrane".into(),
+            description: "Vessel wall for 3D flow: a linear elastic membrane with regional tissue support and heart-motion forcing".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            provides_directional_derivative: false,
+            default_experiment: Some((0.0, 0.01, 1e-4)),
+        }
+    }
+
+    fn documentation() -> &'static str {
+        "<p>The wall of the coupled momentum method (seed, section 3.3.2): a linear elastic membrane on the wall triangles of the \
+         tube (Figueroa et al. 2006: plane stress, transverse shear of the normal displacement with factor <code>shear_factor</code>, \
+         mass &rho;<sub>s</sub> h), in the wall mesh's node order (<code>resources/wall-mesh.vtu</code>).</p>\
+         <p>Loads: <code>wall.force</code>, the blood's consistent nodal force; the tissue support of each region, \
+         <code>&minus;k<sub>s</sub> y &minus; c<sub>s</sub> &#7823; &minus; p<sub>0</sub> n</code> (seed, equation (9)); on the inlet ring the pull \
+         <code>&minus;h k<sub>s</sub>(y &minus; y<sub>b</sub>)</code> per unit length towards the heart's motion (equation (10)), \
+         y<sub>b</sub> = T + &theta; &times; (X &minus; c) from <code>root.translation</code>, <code>root.rotation</code> and \
+         <code>root.center</code> = c + T (the linear membrane's rigid motion: a finite rotation's quadratic part would strain it); \
+         on the outlet ring a Robin support <code>&minus;h(k<sub>s</sub> y + c<sub>s</sub> &#7823;)</code>. With <code>clamped</code> = 1 both end rings \
+         are fixed instead. Kelvin&ndash;Voigt viscosity <code>viscous_time</code> &tau;<sub>v</sub> damps the membrane: &sigma; = D(&epsilon; + &tau;<sub>v</sub> &epsilon;&#775;).</p>\
+         <p>The mid-point rule (Newmark &gamma; = 1/2, &beta; = 1/4), loads averaged over the step; the step matrix is factorized once \
+         per step length. Mass and springs are lumped to the nodes.</p>\
+         <p>Note: the transverse shear (without rotation unknowns) is not invariant under rigid rotation, so the wall resists a \
+         rotation of the heart; translations it follows freely.</p>\
+         <p>Config: the tube's geometry (as for fluid-3d), <code>regions</code> (name, from, to, optional angle_from, angle_to in degrees), \
+         <code>probe_angles</code> (degrees). Outputs per probe (position k, angle j): <code>probe[n].displacement</code>, the radial \
+         displacement of the nearest wall node, n = k &times; angles + j + 1.</p>"
+    }
+
+    fn declare(t: &mut VariableTable, config: &MembraneConfig) -> Vars {
+        let mesh = config.geometry.mesh().expect("the geometry was checked when the config was read");
+        let n = mesh.wall_nodes.len();
+        let centre = mesh.slices[0].centre;
+        let vector3 = |t: &mut VariableTable, name: &str, unit: &str, what: &str| t.input_vec(name, 3, unit, 0.0, what);
+        let translation = vector3(t, "root.translation", "cm", "Heart motion: translation of the rotation centre");
+        let rotation = vector3(t, "root.rotation", "rad", "Heart motion: rotation vector");
+        let center = t.input_vec_starting("root.center", &centre, "cm", "Heart motion: current rotation centre c + T (start: the inlet centre)");
+        let probes = config
+            .geometry
+            .probes
+            .iter()
+            .flat_map(|&s| config.probe_angles.iter().map(move |&a| (s, a)))
+            .enumerate()
+            .map(|(k, (s, a))| t.output(&format!("probe[{}].displacement", k + 1), "cm", Feedthrough::None, &format!("Radial displacement at s = {s} cm, angle {a} degrees")))
+            .collect();
+        let d = MembraneParams::default();
+        let region = config
+            .regions
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let name = |q: &str| format!("region[{}].{q}", k + 1);
+                [
+                    t.parameter(&name("k_s"), "dyn/cm3", 0.0, Range::NON_NEGATIVE, &format!("Tissue spring of region '{}'", r.name)),
+                    t.parameter(&name("c_s"), "dyn.s/cm3", 0.0, Range::NON_NEGATIVE, &format!("Tissue dashpot of region '{}'", r.name)),
+                    t.parameter(&name("p0"), "dyn/cm2", 0.0, Range::ANY, &format!("External pressure of region '{}'", r.name)),
+                    t.parameter(&name("h"), "cm", 0.0, Range::NON_NEGATIVE, &format!("Thickness of region '{}' (0: the wall's h)", r.name)),
+                ]
+            })
+            .collect();
+        Vars {
+            force: t.input_vec("wall.force", 3 * n, "dyn", 0.0, "Force of the blood on each wall node, x y z"),
+            translation,
+            rotation,
+            center,
+            velocity: t.output_vec("wall.velocity", 3 * n, "cm/s", Feedthrough::None, "Wall velocity, x y z per wall node"),
+            displacement: t.output_vec("wall.displacement", 3 * n, "cm", Feedthrough::None, "Wall displacement, x y z per wall node"),
+            swept_volume: t.output("wall.swept_volume", "cm3", Feedthrough::None, "Volume swept by the wall, the integral of y.n"),
+            ring_displacement: t.output_vec("inlet_ring.displacement", 3, "cm", Feedthrough::None, "Mean displacement of the inlet ring"),
+            probes,
+            h: t.parameter("h", "cm", 0.1, Range::POSITIVE, "Wall thickness"),
+            e: t.parameter("E", "dyn/cm2", d.e, Range::POSITIVE, "Young's modulus"),
+            nu: t.parameter("nu", "", d.nu, Range { min: 0.0, max: 0.5, min_exclusive: false }, "Poisson's ratio (below 0.5)"),
+            rho_s: t.parameter("rho_s", "g/cm3", d.rho_s, Range::POSITIVE, "Wall density"),
+            shear_factor: t.parameter("shear_factor", "", d.shear_factor, Range::NON_NEGATIVE, "Transverse shear factor k (Figueroa et al. 2006: 5/6; 0: a pure membrane)"),
+            viscous_time: t.parameter("viscous_time", "s", 0.0, Range::NON_NEGATIVE, "Kelvin-Voigt viscosity over modulus (0: elastic)"),
+            region,
+            inlet_ring: [
+                t.parameter("inlet_ring.k_s", "dyn/cm3", 0.0, Range::NON_NEGATIVE, "Inlet ring spring towards the heart motion"),
+                t.parameter("inlet_ring.c_s", "dyn.s/cm3", 0.0, Range::NON_NEGATIVE, "Inlet ring dashpot"),
+            ],
+            outlet_ring: [
+                t.parameter("outlet_ring.k_s", "dyn/cm3", 0.0, Range::NON_NEGATIVE, "Outlet ring Robin spring"),
+                t.parameter("outlet_ring.c_s", "dyn.s/cm3", 0.0, Range::NON_NEGATIVE, "Outlet ring Robin dashpot"),
+            ],
+            clamped: t.integer_parameter("clamped", 0, 0, 1, "1: clamp both end rings (instead of the ring supports)"),
+            snapshot_interval: t.parameter("snapshot_interval", "s", 0.0, Range::NON_NEGATIVE, "Time between VTU snapshots of the wall (0 = none)"),
+            output_dir: t.string_parameter("output_dir", "", "Folder for VTU snapshots (the master sets its run directory)"),
+            config: config.clone(),
+        }
+    }
+
+    fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
+        let c = &v.config;
+        let mesh = c.geometry.mesh().map_err(ModelError::Numerical)?;
+        let params = MembraneParams { e: io.get(v.e), nu: io.get(v.nu), rho_s: io.get(v.rho_s), shear_factor: io.get(v.shear_factor), viscous_time: io.get(v.viscous_time) };
+        if params.nu >= 0.5 {
+            return Err(ModelError::Parameter { name: "nu".into(), value: params.nu.to_string(), expected: "must be below 0.5 (plane stress)".into() });
+        }
+        let h = io.get(v.h);
+        let triangles = mesh.wall_surface();
+        let patches: Vec<Patch> = triangles
+            .iter()
+            .map(|t| {
+                let s = t.iter().map(|&i| mesh.wall_coordinates[i].0).sum::<f64>() / 3.0;
+                let (cs, sn) = t.iter().fold((0.0, 0.0), |(c, s), &i| (c + mesh.wall_coordinates[i].1.cos(), s + mesh.wall_coordinates[i].1.sin()));
+                let angle = sn.atan2(cs).rem_euclid(2.0 * PI).to_degrees();
+                let mut patch = Patch { h, ..Patch::default() };
+                for (region, p) in c.regions.iter().zip(&v.region) {
+                    if region.holds(s, angle) {
+                        let thickness = io.get(p[3]);
+                        patch = Patch { k_s: io.get(p[0]), c_s: io.get(p[1]), p0: io.get(p[2]), h: if thickness > 0.0 { thickness } else { h } };
+                    }
+                }
+                patch
+            })
+            .collect();
+        let (inlet, outlet) = mesh.end_rings();
+        let (mut edges, mut clamped) = (Vec::new(), Vec::new());
+        if io.integer(v.clamped) == 1 {
+            clamped = inlet.iter().chain(&outlet).copied().collect();
+        } else {
+            for (nodes, [k_s, c_s]) in [(&inlet, v.inlet_ring), (&outlet, v.outlet_ring)] {
+                let (k_s, c_s) = (io.get(k_s), io.get(c_s));
+                if k_s > 0.0 || c_s > 0.0 {
+                    edges.push(EdgeSupport { nodes: nodes.clone(), h, k_s, c_s });
+                }
+            }
+        }
+        let wall = Membrane::new(params, mesh.wall_points(), triangles, &patches, &edges, &clamped).map_err(ModelError::Numerical)?;
+        let around = mesh.spec.around;
+        let probes = c
+            .geometry
+            .probes
+            .iter()
+            .flat_map(|&s| c.probe_angles.iter().map(move |&a| (s, a)))
+            .map(|(s, a)| {
+                let j = ((a.to_radians().rem_euclid(2.0 * PI)) / (2.0 * PI) * around as f64).round() as usize % around;
+                let i = mesh.nearest_slice(s) * around + j;
+                (i, radial(&mesh, i))
+            })
+            .collect();
+        let n = 3 * mesh.wall_nodes.len();
+        let dir = io.string(v.output_dir);
+        let fmu = MembraneFmu {
+            wall,
+            inlet,
+            probes,
+            force: [vec![0.0; n], vec![0.0; n]],
+            target: [vec![0.0; n], vec![0.0; n]],
+            snapshot_interval: io.get(v.snapshot_interval),
+            output_dir: (!dir.is_empty()).then(|| std::path::PathBuf::from(dir)),
+            snapshots: 0,
+            mesh,
+        };
+        if fmu.snapshot_interval > 0.0 {
+            if let Some(d) = &fmu.output_dir {
+                std::fs::create_dir_all(d).map_err(|e| ModelError::Resource { path: d.clone(), message: format!("cannot create the snapshot folder: {e}") })?;
+            }
+            fmu.snapshot(0)?;
+        }
+        Ok(fmu)
+    }
+
+    fn write_outputs(&self, v: &Vars, io: &mut Io) {
+        let s = &self.wall.state;
+        io.slice_mut(v.velocity).copy_from_slice(&s.u);
+        io.slice_mut(v.displacement).copy_from_slice(&s.y);
+        io.set(v.swept_volume, self.wall.swept_volume());
+        for d in 0..3 {
+            io.set(v.ring_displacement.at(d), self.inlet.iter().map(|&i| s.y[3 * i + d]).sum::<f64>() / self.inlet.len() as f64);
+        }
+        for (k, &(i, r)) in self.probes.iter().enumerate() {
+            io.set(v.probes[k], (0..3).map(|d| s.y[3 * i + d] * r[d]).sum());
+        }
+    }
+
+    fn do_step(&mut self, v: &Vars, io: &mut Io, step: Step) -> Result<(), ModelError> {
+        for (slot, at) in [(0, 0.0), (1, step.h)] {
+            for i in 0..self.force[slot].len() {
+                self.force[slot][i] = io.input_at(v.force.at(i), at);
+            }
+            self.fill_target(v, io, at, slot);
+        }
+        let [f0, f1] = &self.force;
+        let [y0, y1] = &self.target;
+        self.wall.step(step.h, f0, f1, y0, y1).map_err(|e| ModelError::Numerical(format!("membrane wall at t = {}: {e}", step.tc + step.h)))?;
+        self.write_outputs(v, io);
+        if self.snapshot_interval > 0.0 {
+            let due = ((step.tc + step.h) / self.snapshot_interval + 1e-9).floor() as u64;
+            if due > self.snapshots {
+                self.snapshots = due;
+                self.snapshot(due)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn save(&self) -> MembraneFmuState {
+        MembraneFmuState { wall: self.wall.state.clone(), snapshots: self.snapshots }
+    }
+
+    fn restore(&mut self, s: &MembraneFmuState) {
+        self.wall.state.clone_from(&s.wall);
+        self.snapshots = s.snapshots;
+    }
+
+    fn generated_resources(config: &MembraneConfig) -> Result<fmi::ResourceFiles, String> {
+        Ok(vec![("wall-mesh.vtu".into(), vtu::wall_mesh(&config.geometry.mesh()?).into_bytes())])
+    }
+}
