@@ -31,8 +31,12 @@ enum Task {
     },
     /// Create or update the Python virtual environment (.venv) the Python tests use.
     Venv,
-    /// Benchmarks: the master against a Python master loop over fmpy (docs/master.md).
-    Bench,
+    /// Benchmarks: the master against a Python master loop over fmpy (docs/master.md); with
+    /// --fsi-3d instead the 3D tube's time per step by component, mesh and scheme (docs/fsi-3d.md).
+    Bench {
+        #[arg(long)]
+        fsi_3d: bool,
+    },
     /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
     Stability,
     /// Package the FMUs, then run a scene through the master:
@@ -66,10 +70,13 @@ fn main() -> Result<()> {
             let py = test::venv()?;
             run(Command::new(py).arg("tests/python/stability_map.py").env("FSI_MASTER", target_dir().join("release/master")))
         }
-        Task::Bench => {
+        Task::Bench { fsi_3d } => {
             package::package_all()?;
             run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
             let py = test::venv()?;
+            if fsi_3d {
+                return run(Command::new(&py).arg("tests/python/bench_fsi_3d.py"));
+            }
             let master = target_dir().join("release/master");
             run(Command::new(&py).arg("tests/python/bench_master_overhead.py").env("FSI_MASTER", &master))?;
             run(Command::new(&py).arg("tests/python/bench_tube_1d.py").env("FSI_MASTER", &master))
