@@ -67,6 +67,8 @@ pub struct Vars {
     outlet_pressure: RealVar,
     wall_force: RealVec,
     outlet_flow: RealVar,
+    /// Per outlet port: its pressure (input) and flow (output).
+    ports: Vec<(RealVar, RealVar)>,
     probe_pressure: Vec<RealVar>,
     probe_flow: Vec<RealVar>,
     probe_velocity: Vec<RealVar>,
@@ -79,6 +81,7 @@ pub struct Vars {
     womersley_mean: RealVar,
     initial: IntegerVar,
     snapshot_interval: RealVar,
+    initial_pressure: RealVar,
     output_dir: StringVar,
 }
 
@@ -96,8 +99,14 @@ pub struct Fluid3dFmu {
     inlet: Option<InletProfile>,
     /// Velocities given on the Dirichlet nodes: the wall nodes, then the inlet's others.
     given: Vec<Point>,
-    /// Mean pressures on the traction boundaries: the outlet, then a pressure inlet.
+    /// Mean pressures on the traction boundaries: the outlet, a pressure inlet, the ports.
     pressures: Vec<f64>,
+    /// Traction boundary of the first port.
+    first_port: usize,
+    /// Per wall node, its place among the Dirichlet nodes (None inside a port).
+    wall_dirichlet: Vec<Option<usize>>,
+    /// How many Dirichlet nodes are wall nodes (they come first).
+    walls: usize,
     probe_slices: Vec<usize>,
     probe_sections: Vec<Vec<[usize; 3]>>,
     snapshot_interval: f64,
@@ -108,12 +117,16 @@ pub struct Fluid3dFmu {
 impl Fluid3dFmu {
     fn write_all_outputs(&self, v: &Vars, io: &mut Io) {
         let force = io.slice_mut(v.wall_force);
-        for (d, r) in self.ns.state.reaction.iter().take(self.mesh.wall_nodes.len()).enumerate() {
+        for (k, d) in self.wall_dirichlet.iter().enumerate() {
+            let r = d.map_or([0.0; 3], |d| self.ns.state.reaction[d]);
             for c in 0..3 {
-                force[3 * d + c] = -r[c];
+                force[3 * k + c] = -r[c];
             }
         }
         io.set(v.outlet_flow, self.ns.traction_flux(0));
+        for (k, &(_, flow)) in v.ports.iter().enumerate() {
+            io.set(flow, self.ns.traction_flux(self.first_port + k));
+        }
         match v.inlet {
             InletVars::Flow { pressure, .. } => io.set(pressure, self.ns.mean_pressure(&self.mesh.inlet)),
             // The inlet is traction boundary 1, oriented outward.
@@ -134,9 +147,11 @@ impl Fluid3dFmu {
         let n = self.mesh.nodes.len();
         let velocity: Vec<f64> = self.ns.state.u.iter().flatten().copied().collect();
         let mut force = vec![0.0; 3 * n];
-        for (d, &i) in self.mesh.wall_nodes.iter().enumerate() {
-            for c in 0..3 {
-                force[3 * i + c] = -self.ns.state.reaction[d][c];
+        for (&i, d) in self.mesh.wall_nodes.iter().zip(&self.wall_dirichlet) {
+            if let Some(d) = d {
+                for c in 0..3 {
+                    force[3 * i + c] = -self.ns.state.reaction[*d][c];
+                }
             }
         }
         let fields = [
@@ -211,6 +226,19 @@ impl Model for Fluid3dFmu {
             outlet_pressure: t.input("outlet.pressure", "dyn/cm2", 0.0, "Outlet pressure, from the lumped outlet"),
             wall_force: t.output_vec("wall.force", 3 * n, "dyn", Feedthrough::None, "Force of the blood on each wall node, x y z"),
             outlet_flow: t.output("outlet.flow", "cm3/s", Feedthrough::None, "Flow leaving through the outlet"),
+            ports: config
+                .geometry
+                .ports
+                .iter()
+                .enumerate()
+                .map(|(k, p)| {
+                    let name = |q: &str| format!("port{}.{q}", k + 1);
+                    (
+                        t.input(&name("pressure"), "dyn/cm2", 0.0, &format!("Pressure at outlet port '{}', from its lumped outlet", p.name)),
+                        t.output(&name("flow"), "cm3/s", Feedthrough::None, &format!("Flow leaving through outlet port '{}'", p.name)),
+                    )
+                })
+                .collect(),
             probe_pressure: (1..=probes).map(|k| t.output(&format!("probe[{k}].pressure"), "dyn/cm2", Feedthrough::None, "Mean pressure over the probe's section")).collect(),
             probe_flow: (1..=probes).map(|k| t.output(&format!("probe[{k}].flow"), "cm3/s", Feedthrough::None, "Flow through the probe's section")).collect(),
             probe_velocity: (1..=probes).map(|k| t.output(&format!("probe[{k}].velocity"), "cm/s", Feedthrough::None, "Axial velocity at the section's centre")).collect(),
@@ -222,6 +250,7 @@ impl Model for Fluid3dFmu {
             womersley_frequency: t.parameter("womersley_frequency", "1/s", 1.0, Range::POSITIVE, "Frequency of the flow's harmonic (inlet_profile = 2)"),
             womersley_mean: t.parameter("womersley_mean", "cm3/s", 0.0, Range::ANY, "Mean of the inlet flow (inlet_profile = 2)"),
             initial: t.integer_parameter("initial_state", 0, 0, 1, "0 = at rest, 1 = the inlet profile in every section"),
+            initial_pressure: t.parameter("initial_pressure", "dyn/cm2", 0.0, Range::ANY, "Uniform pressure of the blood at rest at the start (balance it with the wall's prestress p0)"),
             snapshot_interval: t.parameter("snapshot_interval", "s", 0.0, Range::NON_NEGATIVE, "Time between VTU snapshots (0 = none)"),
             output_dir: t.string_parameter("output_dir", "", "Folder for VTU snapshots (the master sets its run directory)"),
         }
@@ -235,8 +264,20 @@ impl Model for Fluid3dFmu {
             1 => Profile::Parabolic,
             _ => Profile::Womersley { omega: 2.0 * std::f64::consts::PI * io.get(v.womersley_frequency), mean: io.get(v.womersley_mean), rho, mu },
         };
-        let mut dirichlet = mesh.wall_nodes.clone();
-        let (inlet, boundaries) = match v.inlet {
+        // The wall nodes are Dirichlet nodes, except inside the outlet ports.
+        let mut interior = vec![false; mesh.wall_nodes.len()];
+        v.config.geometry.port_interior_nodes(&mesh).into_iter().for_each(|k| interior[k] = true);
+        let mut dirichlet = Vec::new();
+        let wall_dirichlet: Vec<Option<usize>> = (0..mesh.wall_nodes.len())
+            .map(|k| {
+                (!interior[k]).then(|| {
+                    dirichlet.push(mesh.wall_nodes[k]);
+                    dirichlet.len() - 1
+                })
+            })
+            .collect();
+        let walls = dirichlet.len();
+        let (inlet, mut boundaries) = match v.inlet {
             InletVars::Flow { .. } => {
                 let inlet = InletProfile::new(&mesh, profile);
                 dirichlet.extend(&inlet.nodes);
@@ -245,9 +286,29 @@ impl Model for Fluid3dFmu {
             // Traction boundary 1, where flow is meant to enter.
             InletVars::Pressure { .. } => (None, Boundaries { dirichlet, traction: vec![mesh.outlet.clone(), mesh.inlet.clone()], inflow: vec![1] }),
         };
+        let first_port = boundaries.traction.len();
+        for triangles in v.config.geometry.port_triangles(&mesh) {
+            boundaries.traction.push(triangles.into_iter().map(|t| mesh.wall[t]).collect());
+        }
         let mut ns = NavierStokes::new(NsParams { rho, mu, backflow: io.get(v.backflow), transient_tau: io.integer(v.transient_tau) == 1 }, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?;
-        let p = io.get(v.outlet_pressure);
+        // At rest under a uniform pressure p the consistent force on a Dirichlet node is
+        // p ∫ φ n over its Dirichlet faces (the traction faces' load cancels the rest): the
+        // initial reactions, so that the wall's first step starts in equilibrium with it.
+        let p = io.get(v.initial_pressure);
         ns.state.p.iter_mut().for_each(|x| *x = p);
+        let mut in_port = vec![false; mesh.wall.len()];
+        v.config.geometry.port_triangles(&mesh).into_iter().flatten().for_each(|t| in_port[t] = true);
+        let walls_and_inlet = mesh.wall.iter().zip(&in_port).filter(|(_, &port)| !port).map(|(t, _)| t).chain(if inlet.is_some() { mesh.inlet.iter() } else { [].iter() });
+        let mut position = vec![usize::MAX; mesh.nodes.len()];
+        ns.dirichlet_nodes().iter().enumerate().for_each(|(d, &i)| position[i] = d);
+        for t in walls_and_inlet {
+            let av = crate::three_d::element::area_vector(t.map(|i| mesh.nodes[i]));
+            for &i in t {
+                if position[i] != usize::MAX {
+                    (0..3).for_each(|c| ns.state.reaction[position[i]][c] -= p * av[c] / 3.0);
+                }
+            }
+        }
         if let (1, Some(inlet), InletVars::Flow { flow, flow_rate, .. }) = (io.integer(v.initial), &inlet, v.inlet) {
             // The inlet's profile in every section (exact for a straight tube in steady or
             // Womersley flow).
@@ -263,12 +324,15 @@ impl Model for Fluid3dFmu {
         let probe_sections = probe_slices.iter().map(|&k| mesh.section(k)).collect();
         let dir = io.string(v.output_dir);
         let given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
-        let pressures = vec![p; if inlet.is_some() { 1 } else { 2 }];
+        let pressures = vec![p; first_port + v.ports.len()];
         let fmu = Fluid3dFmu {
             ns,
             inlet,
             given,
             pressures,
+            first_port,
+            wall_dirichlet,
+            walls,
             probe_slices,
             probe_sections,
             snapshot_interval: io.get(v.snapshot_interval),
@@ -291,11 +355,16 @@ impl Model for Fluid3dFmu {
 
     fn do_step(&mut self, v: &Vars, io: &mut Io, step: Step) -> Result<(), ModelError> {
         let h = step.h;
-        let n = self.mesh.wall_nodes.len();
-        for d in 0..n {
-            self.given[d] = [0, 1, 2].map(|c| io.input_at(v.wall_velocity.at(3 * d + c), h));
+        for (k, d) in self.wall_dirichlet.iter().enumerate() {
+            if let Some(d) = *d {
+                self.given[d] = [0, 1, 2].map(|c| io.input_at(v.wall_velocity.at(3 * k + c), h));
+            }
         }
+        let n = self.walls;
         self.pressures[0] = io.input_at(v.outlet_pressure, h);
+        for (k, &(pressure, _)) in v.ports.iter().enumerate() {
+            self.pressures[self.first_port + k] = io.input_at(pressure, h);
+        }
         match (v.inlet, &self.inlet) {
             (InletVars::Flow { flow, flow_rate, .. }, Some(profile)) => profile.velocities(io.input_at(flow, h), io.input_at(flow_rate, h), &mut self.given[n..]),
             (InletVars::Pressure { pressure, .. }, None) => self.pressures[1] = io.input_at(pressure, h),

@@ -26,6 +26,20 @@ struct RawGeometry {
     along: usize,
     #[serde(default)]
     probes: Vec<f64>,
+    #[serde(default)]
+    ports: Vec<Port>,
+}
+
+/// An outlet port on the wall, where a side branch leaves: the wall triangles whose centroid
+/// is within `radius` (cm) of the wall point at arc length `s` (cm) and `angle` (degrees from
+/// the frame's first normal) are an outlet instead of wall.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Port {
+    pub name: String,
+    pub s: f64,
+    pub angle: f64,
+    pub radius: f64,
 }
 
 fn default_radius() -> f64 {
@@ -47,13 +61,14 @@ fn default_along() -> usize {
 /// The tube's centreline is one of: a straight tube of `length`; a bend of that arc length on
 /// a circle of `bend_radius` (cm); or `centreline = [[x, y, z], ...]`, a polyline, or with
 /// `spline = true` a Catmull–Rom spline through those points. `around`, `rings`, `along` as
-/// in [`TubeSpec`]; probes at arc lengths (cm).
+/// in [`TubeSpec`]; probes at arc lengths (cm); outlet `ports` on the wall.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "RawGeometry")]
 pub struct TubeGeometry {
     pub line: Centreline,
     pub spec: TubeSpec,
     pub probes: Vec<f64>,
+    pub ports: Vec<Port>,
 }
 
 impl TryFrom<RawGeometry> for TubeGeometry {
@@ -102,7 +117,21 @@ impl TryFrom<RawGeometry> for TubeGeometry {
             return Err(format!("probe at s = {s} is outside the tube [0, {length}]"));
         }
         let spec = TubeSpec { radius: r.radius, around: r.around, rings: r.rings, along: r.along };
-        Ok(TubeGeometry { line, spec, probes: r.probes })
+        for p in &r.ports {
+            if !(0.0..=length).contains(&p.s) || !(p.radius > 0.0) || !p.angle.is_finite() {
+                return Err(format!("port '{}': needs s within [0, {length}], a finite angle and a positive radius (got s = {}, angle = {}, radius = {})", p.name, p.s, p.angle, p.radius));
+            }
+        }
+        let geometry = TubeGeometry { line, spec, probes: r.probes, ports: r.ports };
+        if !geometry.ports.is_empty() {
+            let mesh = geometry.mesh()?;
+            for (p, triangles) in geometry.ports.iter().zip(geometry.port_triangles(&mesh)) {
+                if triangles.is_empty() {
+                    return Err(format!("port '{}' holds no wall triangle: make its radius larger than the wall's cells", p.name));
+                }
+            }
+        }
+        Ok(geometry)
     }
 }
 
@@ -118,6 +147,7 @@ impl Default for TubeGeometry {
             rings: default_rings(),
             along: default_along(),
             probes: Vec::new(),
+            ports: Vec::new(),
         };
         TubeGeometry::try_from(raw).expect("valid defaults")
     }
@@ -126,6 +156,46 @@ impl Default for TubeGeometry {
 impl TubeGeometry {
     pub fn mesh(&self) -> Result<TubeMesh, String> {
         TubeMesh::sweep(&self.line, &self.spec)
+    }
+
+    /// For each port, the indices (into `mesh.wall`) of its wall triangles.
+    pub fn port_triangles(&self, mesh: &TubeMesh) -> Vec<Vec<usize>> {
+        self.ports
+            .iter()
+            .map(|p| {
+                let k = mesh.nearest_slice(p.s);
+                let around = mesh.spec.around;
+                // The wall point at (s, angle): between the two wall nodes of slice k around it.
+                let a = p.angle.to_radians().rem_euclid(2.0 * std::f64::consts::PI) / (2.0 * std::f64::consts::PI) * around as f64;
+                let (j, f) = (a.floor() as usize % around, a.fract());
+                let (x0, x1) = (mesh.nodes[mesh.wall_nodes[k * around + j]], mesh.nodes[mesh.wall_nodes[k * around + (j + 1) % around]]);
+                let centre = [0, 1, 2].map(|d| x0[d] + f * (x1[d] - x0[d]));
+                mesh.wall
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, t)| {
+                        let c = [0, 1, 2].map(|d| t.iter().map(|&i| mesh.nodes[i][d]).sum::<f64>() / 3.0);
+                        (0..3).map(|d| (c[d] - centre[d]).powi(2)).sum::<f64>().sqrt() <= p.radius
+                    })
+                    .map(|(i, _)| i)
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Wall nodes (positions in `wall_nodes`) that only port triangles touch: no wall there.
+    pub fn port_interior_nodes(&self, mesh: &TubeMesh) -> Vec<usize> {
+        let mut port = vec![false; mesh.wall.len()];
+        for t in self.port_triangles(mesh).into_iter().flatten() {
+            port[t] = true;
+        }
+        let mut touched_by_wall = vec![false; mesh.wall_nodes.len()];
+        for (t, tri) in mesh.wall_surface().iter().enumerate() {
+            if !port[t] {
+                tri.iter().for_each(|&i| touched_by_wall[i] = true);
+            }
+        }
+        (0..mesh.wall_nodes.len()).filter(|&i| !touched_by_wall[i]).collect()
     }
 
     /// A component's config that is the geometry plus keys of its own: those keys go into the
@@ -137,7 +207,14 @@ impl TubeGeometry {
                 rest.insert(key.to_string(), v);
             }
         }
-        let geometry = TubeGeometry::deserialize(table).map_err(|e| format!("{} (or one of: {})", e.to_string().trim(), own.join(", ")))?;
+        let geometry = TubeGeometry::deserialize(table).map_err(|e| {
+            let message = e.to_string().trim().to_string();
+            if message.contains("unknown field") {
+                format!("{message} (or one of: {})", own.join(", "))
+            } else {
+                message
+            }
+        })?;
         Ok((geometry, rest))
     }
 }
@@ -165,5 +242,27 @@ mod tests {
         assert_eq!(arch.line.points.len(), 4 * 8 + 1);
         let m = arch.mesh().unwrap();
         assert!(m.tets.iter().all(|t| crate::tube::signed_volume(&m.nodes, *t) > 0.0));
+    }
+}
+
+#[cfg(test)]
+mod port_tests {
+    use super::*;
+
+    #[test]
+    fn a_port_takes_the_wall_triangles_around_its_centre_and_frees_the_nodes_inside() {
+        let text = "radius = 1.25\nlength = 10.0\naround = 12\nrings = 2\nalong = 20\nports = [{ name = \"branch\", s = 5.0, angle = 180.0, radius = 0.6 }]";
+        let g: TubeGeometry = toml::from_str(text).unwrap();
+        let m = g.mesh().unwrap();
+        let ports = g.port_triangles(&m);
+        // The triangles that meet at the wall node (slice 10, angle 180°) have their centroids
+        // within 0.6 cm of it; those of the next ring out do not (measured: 8 triangles).
+        let centre = 10 * 12 + 6;
+        let touching: Vec<usize> = m.wall_surface().iter().enumerate().filter(|(_, t)| t.contains(&centre)).map(|(i, _)| i).collect();
+        assert!(touching.iter().all(|t| ports[0].contains(t)), "{:?} against {touching:?}", ports[0]);
+        assert_eq!(ports[0].len(), 8, "{:?}", ports[0]);
+        assert_eq!(g.port_interior_nodes(&m), vec![centre]);
+        let bad: Result<TubeGeometry, _> = toml::from_str(&text.replace("radius = 0.6", "radius = 0.01"));
+        assert!(bad.unwrap_err().to_string().contains("holds no wall triangle"));
     }
 }

@@ -116,6 +116,10 @@ pub fn area_vector(p: [Point; 3]) -> Point {
     cross(sub(p[1], p[0]), sub(p[2], p[0])).map(|x| 0.5 * x)
 }
 
+pub fn triangle_area(p: [Point; 3]) -> f64 {
+    norm(area_vector(p))
+}
+
 /// The 9 × 9 elastic stiffness of one triangle in global x y z per node: h A Bᵀ D B.
 fn element_stiffness(p: [Point; 3], h: f64, m: &MembraneParams) -> [[f64; 9]; 9] {
     let av = area_vector(p);

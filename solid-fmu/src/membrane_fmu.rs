@@ -5,7 +5,8 @@
 //! Inputs: `wall.force[3N]` (the blood's nodal force), `root.translation[3]`,
 //! `root.rotation[3]`, `root.center[3]` (the heart's rigid motion, for the inlet ring).
 //! Outputs: `wall.velocity[3N]`, `wall.displacement[3N]`, `wall.swept_volume`,
-//! `inlet_ring.displacement[3]` (its mean), and per probe the radial displacement.
+//! `inlet_ring.displacement[3]` (its mean), per probe the radial displacement, and per region
+//! the mean radial displacement.
 
 use std::f64::consts::PI;
 
@@ -110,6 +111,7 @@ pub struct Vars {
     viscous_time: RealVar,
     /// (k_s, c_s, p0, h) per region.
     region: Vec<[RealVar; 4]>,
+    region_displacement: Vec<RealVar>,
     inlet_ring: [RealVar; 2],
     outlet_ring: [RealVar; 2],
     clamped: IntegerVar,
@@ -129,6 +131,8 @@ pub struct MembraneFmu {
     inlet: Vec<usize>,
     /// Per probe: wall node and its outward radial unit vector.
     probes: Vec<(usize, Point)>,
+    /// Per region: its wall nodes with their weights (summing to 1).
+    region_nodes: Vec<Vec<(usize, f64)>>,
     force: [Vec<f64>; 2],
     target: [Vec<f64>; 2],
     snapshot_interval: f64,
@@ -208,7 +212,8 @@ impl Model for MembraneFmu {
          <p>Note: the transverse shear (without rotation unknowns) is not invariant under rigid rotation, so the wall resists a \
          rotation of the heart; translations it follows freely.</p>\
          <p>Config: the tube's geometry (as for fluid-3d), <code>regions</code> (name, from, to, optional angle_from, angle_to in degrees), \
-         <code>probe_angles</code> (degrees). Outputs per probe (position k, angle j): <code>probe[n].displacement</code>, the radial \
+         <code>probe_angles</code> (degrees). The geometry's outlet <code>ports</code> are holes in the wall: their triangles are left out \
+         and the nodes inside them are fixed. Outputs per probe (position k, angle j): <code>probe[n].displacement</code>, the radial \
          displacement of the nearest wall node, n = k &times; angles + j + 1.</p>"
     }
 
@@ -259,6 +264,9 @@ impl Model for MembraneFmu {
             rho_s: t.parameter("rho_s", "g/cm3", d.rho_s, Range::POSITIVE, "Wall density"),
             shear_factor: t.parameter("shear_factor", "", d.shear_factor, Range::NON_NEGATIVE, "Transverse shear factor k (Figueroa et al. 2006: 5/6; 0: a pure membrane)"),
             viscous_time: t.parameter("viscous_time", "s", 0.0, Range::NON_NEGATIVE, "Kelvin-Voigt viscosity over modulus (0: elastic)"),
+            region_displacement: (0..config.regions.len())
+                .map(|k| t.output(&format!("region[{}].displacement", k + 1), "cm", Feedthrough::None, &format!("Mean radial displacement of region '{}'", config.regions[k].name)))
+                .collect(),
             region,
             inlet_ring: [
                 t.parameter("inlet_ring.k_s", "dyn/cm3", 0.0, Range::NON_NEGATIVE, "Inlet ring spring towards the heart motion"),
@@ -283,7 +291,13 @@ impl Model for MembraneFmu {
             return Err(ModelError::Parameter { name: "nu".into(), value: params.nu.to_string(), expected: "must be below 0.5 (plane stress)".into() });
         }
         let h = io.get(v.h);
-        let triangles = mesh.wall_surface();
+        // Outlet ports are holes in the wall: their triangles go, their inner nodes are fixed.
+        let mut in_port = vec![false; mesh.wall.len()];
+        c.geometry.port_triangles(&mesh).into_iter().flatten().for_each(|t| in_port[t] = true);
+        let triangles: Vec<[usize; 3]> = mesh.wall_surface().into_iter().zip(&in_port).filter(|(_, &p)| !p).map(|(t, _)| t).collect();
+        // Each triangle takes the last region holding its centroid; each region's mean radial
+        // displacement weighs its triangles' nodes by a third of the area.
+        let mut region_nodes: Vec<Vec<(usize, f64)>> = vec![Vec::new(); c.regions.len()];
         let patches: Vec<Patch> = triangles
             .iter()
             .map(|t| {
@@ -291,19 +305,33 @@ impl Model for MembraneFmu {
                 let (cs, sn) = t.iter().fold((0.0, 0.0), |(c, s), &i| (c + mesh.wall_coordinates[i].1.cos(), s + mesh.wall_coordinates[i].1.sin()));
                 let angle = sn.atan2(cs).rem_euclid(2.0 * PI).to_degrees();
                 let mut patch = Patch { h, ..Patch::default() };
-                for (region, p) in c.regions.iter().zip(&v.region) {
+                let mut owner = None;
+                for (k, (region, p)) in c.regions.iter().zip(&v.region).enumerate() {
                     if region.holds(s, angle) {
                         let thickness = io.get(p[3]);
                         patch = Patch { k_s: io.get(p[0]), c_s: io.get(p[1]), p0: io.get(p[2]), h: if thickness > 0.0 { thickness } else { h } };
+                        owner = Some(k);
                     }
+                }
+                if let Some(k) = owner {
+                    let area = crate::membrane::triangle_area(t.map(|i| mesh.nodes[mesh.wall_nodes[i]]));
+                    region_nodes[k].extend(t.iter().map(|&i| (i, area / 3.0)));
                 }
                 patch
             })
             .collect();
+        for (k, nodes) in region_nodes.iter_mut().enumerate() {
+            let total: f64 = nodes.iter().map(|n| n.1).sum();
+            if total == 0.0 {
+                return Err(ModelError::Parameter { name: format!("regions[{}]", k + 1), value: c.regions[k].name.clone(), expected: "a region that holds at least one wall triangle (later regions take precedence)".into() });
+            }
+            nodes.iter_mut().for_each(|n| n.1 /= total);
+        }
         let (inlet, outlet) = mesh.end_rings();
         let (mut edges, mut clamped) = (Vec::new(), Vec::new());
+        clamped.extend(c.geometry.port_interior_nodes(&mesh));
         if io.integer(v.clamped) == 1 {
-            clamped = inlet.iter().chain(&outlet).copied().collect();
+            clamped.extend(inlet.iter().chain(&outlet));
         } else {
             for (nodes, [k_s, c_s]) in [(&inlet, v.inlet_ring), (&outlet, v.outlet_ring)] {
                 let (k_s, c_s) = (io.get(k_s), io.get(c_s));
@@ -331,6 +359,7 @@ impl Model for MembraneFmu {
             wall,
             inlet,
             probes,
+            region_nodes,
             force: [vec![0.0; n], vec![0.0; n]],
             target: [vec![0.0; n], vec![0.0; n]],
             snapshot_interval: io.get(v.snapshot_interval),
@@ -357,6 +386,10 @@ impl Model for MembraneFmu {
         }
         for (k, &(i, r)) in self.probes.iter().enumerate() {
             io.set(v.probes[k], (0..3).map(|d| s.y[3 * i + d] * r[d]).sum());
+        }
+        for (k, nodes) in self.region_nodes.iter().enumerate() {
+            let mean = nodes.iter().map(|&(i, w)| w * (0..3).map(|d| s.y[3 * i + d] * radial(&self.mesh, i)[d]).sum::<f64>()).sum();
+            io.set(v.region_displacement[k], mean);
         }
     }
 

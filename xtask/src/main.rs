@@ -39,6 +39,16 @@ enum Task {
     },
     /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
     Stability,
+    /// The speed-versus-accuracy chart of the pressure-wave tube (1D, 3D coarse to fine, each
+    /// coupling scheme): docs/speed-accuracy.{md,png}, about 10 minutes.
+    Chart,
+    /// Run scenes/aorta.toml and scenes/aorta-nosupport.toml (3 cycles each, about 5 minutes
+    /// each on 2 cores) into runs/, then write docs/aorta-results.md and its plots.
+    Aorta {
+        /// Only write the report, from the runs already in runs/.
+        #[arg(long)]
+        report_only: bool,
+    },
     /// Package the FMUs, then run a scene through the master:
     /// cargo xtask run scenes/<name>.toml [--out DIR] [--set key=value ...]
     Run {
@@ -80,6 +90,23 @@ fn main() -> Result<()> {
             let master = target_dir().join("release/master");
             run(Command::new(&py).arg("tests/python/bench_master_overhead.py").env("FSI_MASTER", &master))?;
             run(Command::new(&py).arg("tests/python/bench_tube_1d.py").env("FSI_MASTER", &master))
+        }
+        Task::Chart => {
+            package::package_all()?;
+            let py = test::venv()?;
+            run(Command::new(py).arg("tests/python/speed_accuracy.py").arg(root().join("docs")))
+        }
+        Task::Aorta { report_only } => {
+            let runs = [root().join("runs/aorta"), root().join("runs/aorta-nosupport")];
+            if !report_only {
+                package::package_all()?;
+                run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
+                for (scene, out) in ["scenes/aorta.toml", "scenes/aorta-nosupport.toml"].iter().zip(&runs) {
+                    run(Command::new(target_dir().join("release/master")).args(["run", scene, "--out"]).arg(out).arg("--fmu-dir").arg(target_dir().join("fmu")))?;
+                }
+            }
+            let py = test::venv()?;
+            run(Command::new(py).arg("tests/python/aorta_report.py").args(&runs).arg(root().join("docs")))
         }
         Task::Run { args } => {
             package::package_all()?;

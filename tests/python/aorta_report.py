@@ -1,0 +1,130 @@
+"""The aorta's results, with and without tissue support, from two run folders (scenes/aorta.toml
+and scenes/aorta-nosupport.toml): pressures and flows at each outlet, the cycle-to-cycle change,
+the wall displacement per region (peak, RMS, oscillation), and two plots.
+
+    python aorta_report.py RUN_WITH RUN_WITHOUT OUT_DIR
+
+writes OUT_DIR/aorta-results.md (tables), OUT_DIR/aorta-outlets.png and OUT_DIR/aorta-displacement.png.
+`cargo xtask aorta` runs both scenes and this script into docs/."""
+
+import csv
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+PERIOD = 60.0 / 67.0
+MMHG = 1333.22
+OUTLETS = ["brachiocephalic (port 1)", "left carotid (port 2)", "left subclavian (port 3)", "descending aorta (outlet 4)"]
+FLOWS = ["fluid.port1.flow", "fluid.port2.flow", "fluid.port3.flow", "fluid.outlet.flow"]
+PRESSURES = [f"outlet{k}.pressure" for k in range(1, 5)]
+REGIONS = ["ascending aorta and arch", "opposite to spine", "spine vicinity", "spine"]
+
+
+def read(run):
+    rows = list(csv.reader(open(Path(run) / "series.csv")))
+    header, data = rows[0], np.array([[float(x) for x in r] for r in rows[1:]])
+    return {name: data[:, k] for k, name in enumerate(header)}
+
+
+def cycles(s):
+    """Index ranges of the complete cycles."""
+    t = s["time"]
+    n = int(round(t[-1] / PERIOD + 1e-6))
+    edges = [int(np.argmin(np.abs(t - k * PERIOD))) for k in range(n + 1)]
+    return [range(edges[k], edges[k + 1] + 1) for k in range(n)]
+
+
+def change(s, c1, c2):
+    """Largest change of any outlet pressure between two cycles, against its range, in %."""
+    worst = 0.0
+    for p in PRESSURES:
+        a, b = s[p][list(c1)], s[p][list(c2)]
+        m = min(len(a), len(b))
+        worst = max(worst, np.max(np.abs(a[:m] - b[:m])) / (np.max(b) - np.min(b)))
+    return 100 * worst
+
+
+def oscillation(t, y):
+    """RMS of y minus its moving average over 1/50 of a cycle: the part no heartbeat explains."""
+    dt = t[1] - t[0]
+    w = max(3, int(round(PERIOD / 50 / dt)) | 1)
+    smooth = np.convolve(y, np.ones(w) / w, mode="same")
+    core = slice(w, len(y) - w)
+    return np.sqrt(np.mean((y - smooth)[core] ** 2))
+
+
+def main(with_run, without_run, out):
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = {"with support": read(with_run), "without support": read(without_run)}
+    lines = ["# The thoracic aorta, with and without tissue support", ""]
+    lines += [f"Runs: `{Path(with_run).name}` (scenes/aorta.toml) and `{Path(without_run).name}` (scenes/aorta-nosupport.toml); "
+              f"regenerate with `cargo xtask aorta`. Values over the last complete cycle.", ""]
+    for label, s in runs.items():
+        cs = cycles(s)
+        last = list(cs[-1])
+        lines += [f"## {label}", ""]
+        changes = [change(s, cs[k], cs[k + 1]) for k in range(len(cs) - 1)]
+        lines += [f"{len(cs)} cycles; cycle-to-cycle change of the outlet pressures (largest over the outlets, against the "
+                  f"pressure range): " + ", ".join(f"{c:.2f}%" for c in changes) + ".", ""]
+        lines += ["| outlet | systolic (mmHg) | diastolic (mmHg) | mean flow (mL/s) | share of the outflow |", "|---|---|---|---|---|"]
+        means = [np.mean(s[f][last]) for f in FLOWS]
+        for name, p, q in zip(OUTLETS, PRESSURES, means):
+            lines.append(f"| {name} | {np.max(s[p][last]) / MMHG:.1f} | {np.min(s[p][last]) / MMHG:.1f} | {q:.2f} | {100 * q / sum(means):.1f}% |")
+        lines += ["", f"Inflow {np.mean(s['inflow.flow'][last]):.2f} mL/s mean; outflow {sum(means):.2f} mL/s.", ""]
+    lines += ["## Wall displacement per region (mean radial displacement from the diastolic reference, cm)", ""]
+    lines += ["| region | peak with | peak without | RMS with | RMS without | oscillation with | oscillation without |", "|---|---|---|---|---|---|---|"]
+    for k, region in enumerate(REGIONS):
+        col = f"wall.region[{k + 1}].displacement"
+        row = [region]
+        values = {}
+        for label, s in runs.items():
+            last = list(cycles(s)[-1])
+            y = s[col][last]
+            values[label] = (np.max(np.abs(y)), np.sqrt(np.mean(y**2)), oscillation(s["time"][last], y))
+        for i in range(3):
+            row += [f"{values['with support'][i]:.3e}", f"{values['without support'][i]:.3e}"]
+        lines.append("| " + " | ".join(row) + " |")
+    lines += ["", "Oscillation: the RMS of the displacement minus its moving average over 1/50 of a cycle.", ""]
+    (out / "aorta-results.md").write_text("\n".join(lines) + "\n")
+
+    fig, axes = plt.subplots(2, 4, figsize=(16, 6), sharex=True)
+    for label, s in runs.items():
+        last = list(cycles(s)[-1])
+        t = s["time"][last] - s["time"][last[0]]
+        for k in range(4):
+            axes[0, k].plot(t, s[PRESSURES[k]][last] / MMHG, label=label)
+            axes[1, k].plot(t, s[FLOWS[k]][last], label=label)
+            axes[0, k].set_title(OUTLETS[k])
+    axes[0, 0].set_ylabel("pressure (mmHg)")
+    axes[1, 0].set_ylabel("flow (mL/s)")
+    for a in axes[1]:
+        a.set_xlabel("time in the last cycle (s)")
+    axes[0, 0].legend()
+    fig.tight_layout()
+    fig.savefig(out / "aorta-outlets.png", dpi=100)
+
+    fig, axes = plt.subplots(1, 4, figsize=(16, 3.5), sharex=True)
+    for label, s in runs.items():
+        last = list(cycles(s)[-1])
+        t = s["time"][last] - s["time"][last[0]]
+        for k, region in enumerate(REGIONS):
+            axes[k].plot(t, 10 * s[f"wall.region[{k + 1}].displacement"][last], label=label)
+            axes[k].set_title(region)
+            axes[k].set_xlabel("time in the last cycle (s)")
+    axes[0].set_ylabel("mean radial displacement (mm)")
+    axes[0].legend()
+    fig.tight_layout()
+    fig.savefig(out / "aorta-displacement.png", dpi=100)
+    print(f"wrote {out / 'aorta-results.md'}, {out / 'aorta-outlets.png'}, {out / 'aorta-displacement.png'}")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 4:
+        sys.exit(__doc__)
+    main(*sys.argv[1:])
