@@ -45,7 +45,8 @@ def error(series, reference, column):
     return np.sqrt(np.mean((x - y) ** 2) / np.mean(y**2))
 
 
-def main(out_dir):
+def main(out_dir, meshes=MESHES):
+    """The chart over `meshes` (label → resolution, coarsest first; the last is the reference)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     cases = []  # (fidelity, scheme, series, summary)
@@ -53,17 +54,19 @@ def main(out_dir):
         folder = Path(folder)
         series, summary = run(ROOT / "scenes" / "tube-1d.toml", [], folder / "1d")
         cases.append(("1D", "serial IQN-ILS", series, summary))
-        for label, mesh in MESHES.items():
+        finest = list(meshes)[-1]
+        for label, mesh in meshes.items():
             fidelity = "3D " + label.split()[0]
             scene = scene_with_mesh(folder, label, mesh)
-            schemes = SCHEMES if fidelity != "3D fine" else {"serial IQN-ILS": []}
+            schemes = SCHEMES if label != finest else {"serial IQN-ILS": []}
             for scheme, sets in schemes.items():
                 series, summary = run(scene, sets, folder / f"{fidelity}-{scheme}".replace(" ", "-"))
                 cases.append((fidelity, scheme, series, summary))
                 print(f"{fidelity}, {scheme}: {summary['status']}, {summary['wall_time_s']:.1f} s", flush=True)
-    reference = next(c[2] for c in cases if c[0] == "3D fine")
+    reference = cases[-1][2]
+    resolution = " × ".join(str(n) for n in meshes[finest])
     lines = ["# Speed against accuracy: the pressure-wave tube", "",
-             f"Errors: relative L2 over the first {STOP * 1e3:.0f} ms against the finest 3D run (20 × 5 × 50, serial IQN-ILS); "
+             f"Errors: relative L2 over the first {STOP * 1e3:.0f} ms against the finest 3D run ({resolution}, serial IQN-ILS); "
              "wall time of the whole run on this 2-core machine, one run each. Regenerate with `cargo xtask chart`.", "",
              "| fidelity | scheme | status | wall time (s) | " + " | ".join(QUANTITIES) + " |", "|---|---|---|---|" + "---|" * len(QUANTITIES)]
     points = []
@@ -76,7 +79,7 @@ def main(out_dir):
 
     fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(15, 4.2))
     markers = {"serial IQN-ILS": "o", "serial Aitken": "s", "parallel IQN-ILS": "^"}
-    colors = {"1D": "C3", "3D coarse": "C0", "3D medium": "C1", "3D fine": "C2"}
+    colors = {"1D": "C3"} | {"3D " + label.split()[0]: f"C{k}" for k, label in enumerate(meshes)}
     for k, (name, ax) in enumerate(zip(QUANTITIES, axes)):
         for fidelity, scheme, seconds, errors, ok in points:
             if ok and errors[k] > 0:
@@ -84,7 +87,7 @@ def main(out_dir):
         ax.set_title(name)
         ax.set_xlabel("wall time (s)")
         ax.grid(True, which="both", alpha=0.3)
-    axes[0].set_ylabel("relative L2 error against 3D fine")
+    axes[0].set_ylabel("relative L2 error against the finest 3D")
     axes[0].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out_dir / "speed-accuracy.png", dpi=100)

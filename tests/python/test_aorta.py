@@ -69,6 +69,8 @@ def test_the_supported_aorta_tends_to_a_periodic_state_and_splits_the_flow(runs)
         changes.append(worst)
     print(f"aorta: cycle-to-cycle change of the outlet pressures {changes[0]:.3%} then {changes[1]:.3%}")
     assert changes[1] < changes[0]
+    # Started at the periodic diastolic pressure: measured 1.2%, then 0.23%.
+    assert changes[1] < 0.01
     last = cycle(s, 2)
     flows = np.array([np.mean(s[f][last]) for f in ["fluid.port1.flow", "fluid.port2.flow", "fluid.port3.flow", "fluid.outlet.flow"]])
     inflow = np.mean(s["inflow.flow"][last])
