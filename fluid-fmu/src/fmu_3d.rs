@@ -13,7 +13,7 @@ use fmi::model_description::ModelInfo;
 use fmi::{Context, Io, Model, ModelError, Step};
 use mesh::geometry::TubeGeometry;
 use mesh::tube::TubeMesh;
-use mesh::vtu::{self, Cells, Field};
+use mesh::vtu::{self, Cells, Field, Snapshots};
 
 use crate::inlet_profile::{InletProfile, Profile};
 use crate::three_d::{Boundaries, NavierStokes, NsParams, NsState, Point};
@@ -109,9 +109,7 @@ pub struct Fluid3dFmu {
     walls: usize,
     probe_slices: Vec<usize>,
     probe_sections: Vec<Vec<[usize; 3]>>,
-    snapshot_interval: f64,
-    output_dir: Option<std::path::PathBuf>,
-    snapshots: u64,
+    snapshots: Snapshots,
 }
 
 impl Fluid3dFmu {
@@ -143,7 +141,6 @@ impl Fluid3dFmu {
     }
 
     fn snapshot(&self, k: u64) -> Result<(), ModelError> {
-        let Some(dir) = &self.output_dir else { return Ok(()) };
         let n = self.mesh.nodes.len();
         let velocity: Vec<f64> = self.ns.state.u.iter().flatten().copied().collect();
         let mut force = vec![0.0; 3 * n];
@@ -159,7 +156,7 @@ impl Fluid3dFmu {
             Field { name: "pressure", components: 1, values: &self.ns.state.p },
             Field { name: "wall_force", components: 3, values: &force },
         ];
-        let path = dir.join(format!("fluid-3d-{k:05}.vtu"));
+        let path = self.snapshots.path("fluid-3d", k);
         vtu::write(&path, &self.mesh.nodes, Cells::Tetrahedra(&self.mesh.tets), &fields, &[])
             .map_err(|e| ModelError::Resource { path: path.clone(), message: format!("cannot write the snapshot: {e}") })
     }
@@ -265,12 +262,11 @@ impl Model for Fluid3dFmu {
             _ => Profile::Womersley { omega: 2.0 * std::f64::consts::PI * io.get(v.womersley_frequency), mean: io.get(v.womersley_mean), rho, mu },
         };
         // The wall nodes are Dirichlet nodes, except inside the outlet ports.
-        let mut interior = vec![false; mesh.wall_nodes.len()];
-        v.config.geometry.port_interior_nodes(&mesh).into_iter().for_each(|k| interior[k] = true);
+        let ports = v.config.geometry.port_layout(&mesh);
         let mut dirichlet = Vec::new();
         let wall_dirichlet: Vec<Option<usize>> = (0..mesh.wall_nodes.len())
             .map(|k| {
-                (!interior[k]).then(|| {
+                (!ports.interior[k]).then(|| {
                     dirichlet.push(mesh.wall_nodes[k]);
                     dirichlet.len() - 1
                 })
@@ -287,8 +283,8 @@ impl Model for Fluid3dFmu {
             InletVars::Pressure { .. } => (None, Boundaries { dirichlet, traction: vec![mesh.outlet.clone(), mesh.inlet.clone()], inflow: vec![1] }),
         };
         let first_port = boundaries.traction.len();
-        for triangles in v.config.geometry.port_triangles(&mesh) {
-            boundaries.traction.push(triangles.into_iter().map(|t| mesh.wall[t]).collect());
+        for triangles in &ports.triangles {
+            boundaries.traction.push(triangles.iter().map(|&t| mesh.wall[t]).collect());
         }
         let mut ns = NavierStokes::new(NsParams { rho, mu, backflow: io.get(v.backflow), transient_tau: io.integer(v.transient_tau) == 1 }, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?;
         // At rest under a uniform pressure p the consistent force on a Dirichlet node is
@@ -296,9 +292,7 @@ impl Model for Fluid3dFmu {
         // initial reactions, so that the wall's first step starts in equilibrium with it.
         let p = io.get(v.initial_pressure);
         ns.state.p.iter_mut().for_each(|x| *x = p);
-        let mut in_port = vec![false; mesh.wall.len()];
-        v.config.geometry.port_triangles(&mesh).into_iter().flatten().for_each(|t| in_port[t] = true);
-        let walls_and_inlet = mesh.wall.iter().zip(&in_port).filter(|(_, &port)| !port).map(|(t, _)| t).chain(if inlet.is_some() { mesh.inlet.iter() } else { [].iter() });
+        let walls_and_inlet = mesh.wall.iter().zip(&ports.in_port).filter(|(_, &port)| !port).map(|(t, _)| t).chain(if inlet.is_some() { mesh.inlet.iter() } else { [].iter() });
         let mut position = vec![usize::MAX; mesh.nodes.len()];
         ns.dirichlet_nodes().iter().enumerate().for_each(|(d, &i)| position[i] = d);
         for t in walls_and_inlet {
@@ -322,7 +316,8 @@ impl Model for Fluid3dFmu {
         }
         let probe_slices: Vec<usize> = v.config.geometry.probes.iter().map(|&s| mesh.nearest_slice(s)).collect();
         let probe_sections = probe_slices.iter().map(|&k| mesh.section(k)).collect();
-        let dir = io.string(v.output_dir);
+        let snapshots = Snapshots::new(io.get(v.snapshot_interval), &io.string(v.output_dir))
+            .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot create the snapshot folder: {e}") })?;
         let given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
         let pressures = vec![p; first_port + v.ports.len()];
         let fmu = Fluid3dFmu {
@@ -335,15 +330,10 @@ impl Model for Fluid3dFmu {
             walls,
             probe_slices,
             probe_sections,
-            snapshot_interval: io.get(v.snapshot_interval),
-            output_dir: (!dir.is_empty()).then(|| std::path::PathBuf::from(dir)),
-            snapshots: 0,
+            snapshots,
             mesh,
         };
-        if fmu.snapshot_interval > 0.0 {
-            if let Some(d) = &fmu.output_dir {
-                std::fs::create_dir_all(d).map_err(|e| ModelError::Resource { path: d.clone(), message: format!("cannot create the snapshot folder: {e}") })?;
-            }
+        if fmu.snapshots.on() {
             fmu.snapshot(0)?;
         }
         Ok(fmu)
@@ -372,23 +362,19 @@ impl Model for Fluid3dFmu {
         }
         self.ns.step(h, &self.given, &self.pressures).map_err(|e| ModelError::Numerical(format!("3D fluid at t = {}: {e}", step.tc + h)))?;
         self.write_all_outputs(v, io);
-        if self.snapshot_interval > 0.0 {
-            let due = ((step.tc + h) / self.snapshot_interval + 1e-9).floor() as u64;
-            if due > self.snapshots {
-                self.snapshots = due;
-                self.snapshot(due)?;
-            }
+        if let Some(k) = self.snapshots.due(step.tc + h) {
+            self.snapshot(k)?;
         }
         Ok(())
     }
 
     fn save(&self) -> Fluid3dState {
-        Fluid3dState { ns: self.ns.state.clone(), snapshots: self.snapshots }
+        Fluid3dState { ns: self.ns.state.clone(), snapshots: self.snapshots.written }
     }
 
     fn restore(&mut self, s: &Fluid3dState) {
         self.ns.state.clone_from(&s.ns);
-        self.snapshots = s.snapshots;
+        self.snapshots.written = s.snapshots;
     }
 
     fn generated_resources(config: &Fluid3dConfig) -> Result<fmi::ResourceFiles, String> {

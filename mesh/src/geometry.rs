@@ -71,6 +71,25 @@ pub struct TubeGeometry {
     pub ports: Vec<Port>,
 }
 
+/// The outlet ports on a tube mesh's wall.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PortLayout {
+    /// Per port, the indices (into `mesh.wall`) of its triangles.
+    pub triangles: Vec<Vec<usize>>,
+    /// Per wall triangle: whether a port holds it.
+    pub in_port: Vec<bool>,
+    /// Per wall node (position in `wall_nodes`): whether only port triangles touch it, so that
+    /// there is no wall there.
+    pub interior: Vec<bool>,
+}
+
+impl PortLayout {
+    /// The wall nodes inside the ports (positions in `wall_nodes`).
+    pub fn interior_nodes(&self) -> Vec<usize> {
+        (0..self.interior.len()).filter(|&i| self.interior[i]).collect()
+    }
+}
+
 impl TryFrom<RawGeometry> for TubeGeometry {
     type Error = String;
     fn try_from(r: RawGeometry) -> Result<Self, String> {
@@ -183,19 +202,18 @@ impl TubeGeometry {
             .collect()
     }
 
-    /// Wall nodes (positions in `wall_nodes`) that only port triangles touch: no wall there.
-    pub fn port_interior_nodes(&self, mesh: &TubeMesh) -> Vec<usize> {
-        let mut port = vec![false; mesh.wall.len()];
-        for t in self.port_triangles(mesh).into_iter().flatten() {
-            port[t] = true;
-        }
-        let mut touched_by_wall = vec![false; mesh.wall_nodes.len()];
+    /// Where the ports are on the mesh's wall, worked out once for a component.
+    pub fn port_layout(&self, mesh: &TubeMesh) -> PortLayout {
+        let triangles = self.port_triangles(mesh);
+        let mut in_port = vec![false; mesh.wall.len()];
+        triangles.iter().flatten().for_each(|&t| in_port[t] = true);
+        let mut interior = vec![true; mesh.wall_nodes.len()];
         for (t, tri) in mesh.wall_surface().iter().enumerate() {
-            if !port[t] {
-                tri.iter().for_each(|&i| touched_by_wall[i] = true);
+            if !in_port[t] {
+                tri.iter().for_each(|&i| interior[i] = false);
             }
         }
-        (0..mesh.wall_nodes.len()).filter(|&i| !touched_by_wall[i]).collect()
+        PortLayout { triangles, in_port, interior }
     }
 
     /// A component's config that is the geometry plus keys of its own: those keys go into the
@@ -254,14 +272,15 @@ mod port_tests {
         let text = "radius = 1.25\nlength = 10.0\naround = 12\nrings = 2\nalong = 20\nports = [{ name = \"branch\", s = 5.0, angle = 180.0, radius = 0.6 }]";
         let g: TubeGeometry = toml::from_str(text).unwrap();
         let m = g.mesh().unwrap();
-        let ports = g.port_triangles(&m);
+        let layout = g.port_layout(&m);
+        let ports = &layout.triangles;
         // The triangles that meet at the wall node (slice 10, angle 180°) have their centroids
         // within 0.6 cm of it; those of the next ring out do not (measured: 8 triangles).
         let centre = 10 * 12 + 6;
         let touching: Vec<usize> = m.wall_surface().iter().enumerate().filter(|(_, t)| t.contains(&centre)).map(|(i, _)| i).collect();
         assert!(touching.iter().all(|t| ports[0].contains(t)), "{:?} against {touching:?}", ports[0]);
         assert_eq!(ports[0].len(), 8, "{:?}", ports[0]);
-        assert_eq!(g.port_interior_nodes(&m), vec![centre]);
+        assert_eq!(layout.interior_nodes(), vec![centre]);
         let bad: Result<TubeGeometry, _> = toml::from_str(&text.replace("radius = 0.6", "radius = 0.01"));
         assert!(bad.unwrap_err().to_string().contains("holds no wall triangle"));
     }

@@ -1,7 +1,7 @@
 //! VTK XML unstructured grids (`.vtu`, ASCII), which ParaView and meshio read.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::tube::Point;
 
@@ -77,4 +77,44 @@ pub fn wall_mesh(mesh: &crate::tube::TubeMesh) -> String {
     let s: Vec<f64> = mesh.wall_coordinates.iter().map(|c| c.0).collect();
     let angle: Vec<f64> = mesh.wall_coordinates.iter().map(|c| c.1).collect();
     to_string(&mesh.wall_points(), Cells::Triangles(&mesh.wall_surface()), &[Field { name: "arc_length", components: 1, values: &s }, Field { name: "angle", components: 1, values: &angle }], &[])
+}
+
+/// When a time-stepped component writes VTU snapshots: every `interval` of time into a folder,
+/// numbered from 0 (the initial state). Off when the interval is 0 or no folder is given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshots {
+    interval: f64,
+    dir: Option<PathBuf>,
+    /// The number of the last snapshot written (part of the component's state).
+    pub written: u64,
+}
+
+impl Snapshots {
+    /// Creates the folder when snapshots are on; the error names the folder.
+    pub fn new(interval: f64, dir: &str) -> Result<Snapshots, (PathBuf, std::io::Error)> {
+        let dir = (interval > 0.0 && !dir.is_empty()).then(|| PathBuf::from(dir));
+        if let Some(d) = &dir {
+            std::fs::create_dir_all(d).map_err(|e| (d.clone(), e))?;
+        }
+        Ok(Snapshots { interval, dir, written: 0 })
+    }
+
+    pub fn on(&self) -> bool {
+        self.dir.is_some()
+    }
+
+    /// The number of the snapshot due at time t, if one is; it then counts as written.
+    pub fn due(&mut self, t: f64) -> Option<u64> {
+        self.dir.as_ref()?;
+        let k = (t / self.interval + 1e-9).floor() as u64;
+        (k > self.written).then(|| {
+            self.written = k;
+            k
+        })
+    }
+
+    /// The file of snapshot k: `<dir>/<stem>-<k, 5 digits>.vtu`.
+    pub fn path(&self, stem: &str, k: u64) -> PathBuf {
+        self.dir.as_deref().unwrap_or(Path::new(".")).join(format!("{stem}-{k:05}.vtu"))
+    }
 }

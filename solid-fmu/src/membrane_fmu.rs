@@ -15,7 +15,7 @@ use fmi::model_description::ModelInfo;
 use fmi::{Context, Io, Model, ModelError, Step};
 use mesh::geometry::TubeGeometry;
 use mesh::tube::TubeMesh;
-use mesh::vtu::{self, Cells, Field};
+use mesh::vtu::{self, Cells, Field, Snapshots};
 use serde::{Deserialize, Serialize};
 
 use crate::membrane::{EdgeSupport, Membrane, MembraneParams, MembraneState, Patch, Point};
@@ -131,13 +131,12 @@ pub struct MembraneFmu {
     inlet: Vec<usize>,
     /// Per probe: wall node and its outward radial unit vector.
     probes: Vec<(usize, Point)>,
-    /// Per region: its wall nodes with their weights (summing to 1).
-    region_nodes: Vec<Vec<(usize, f64)>>,
+    /// Per region: its wall nodes, each with its weight (summing to 1) times its outward
+    /// radial unit vector, so that the mean radial displacement is Σ y·w.
+    region_nodes: Vec<Vec<(usize, Point)>>,
     force: [Vec<f64>; 2],
     target: [Vec<f64>; 2],
-    snapshot_interval: f64,
-    output_dir: Option<std::path::PathBuf>,
-    snapshots: u64,
+    snapshots: Snapshots,
 }
 
 /// Unit vector from the slice centre to wall node i.
@@ -157,7 +156,8 @@ impl MembraneFmu {
         let (t, theta, now) = (get(v.translation), get(v.rotation), get(v.center));
         let c = [0, 1, 2].map(|d| now[d] - t[d]);
         for &i in &self.inlet {
-            let r = self.wall.nodes()[i].iter().zip(&c).map(|(x, c)| x - c).collect::<Vec<f64>>();
+            let x = self.wall.nodes()[i];
+            let r = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
             let q = [theta[1] * r[2] - theta[2] * r[1], theta[2] * r[0] - theta[0] * r[2], theta[0] * r[1] - theta[1] * r[0]];
             for d in 0..3 {
                 self.target[slot][3 * i + d] = t[d] + q[d];
@@ -166,7 +166,6 @@ impl MembraneFmu {
     }
 
     fn snapshot(&self, k: u64) -> Result<(), ModelError> {
-        let Some(dir) = &self.output_dir else { return Ok(()) };
         let s = &self.wall.state;
         let radial_displacement: Vec<f64> = (0..self.mesh.wall_nodes.len()).map(|i| (0..3).map(|d| s.y[3 * i + d] * radial(&self.mesh, i)[d]).sum()).collect();
         let fields = [
@@ -174,7 +173,7 @@ impl MembraneFmu {
             Field { name: "velocity", components: 3, values: &s.u },
             Field { name: "radial_displacement", components: 1, values: &radial_displacement },
         ];
-        let path = dir.join(format!("wall-{k:05}.vtu"));
+        let path = self.snapshots.path("wall", k);
         vtu::write(&path, self.wall.nodes(), Cells::Triangles(self.wall.triangles()), &fields, &[])
             .map_err(|e| ModelError::Resource { path: path.clone(), message: format!("cannot write the snapshot: {e}") })
     }
@@ -292,9 +291,8 @@ impl Model for MembraneFmu {
         }
         let h = io.get(v.h);
         // Outlet ports are holes in the wall: their triangles go, their inner nodes are fixed.
-        let mut in_port = vec![false; mesh.wall.len()];
-        c.geometry.port_triangles(&mesh).into_iter().flatten().for_each(|t| in_port[t] = true);
-        let triangles: Vec<[usize; 3]> = mesh.wall_surface().into_iter().zip(&in_port).filter(|(_, &p)| !p).map(|(t, _)| t).collect();
+        let ports = c.geometry.port_layout(&mesh);
+        let triangles: Vec<[usize; 3]> = mesh.wall_surface().into_iter().zip(&ports.in_port).filter(|(_, &p)| !p).map(|(t, _)| t).collect();
         // Each triangle takes the last region holding its centroid; each region's mean radial
         // displacement weighs its triangles' nodes by a third of the area.
         let mut region_nodes: Vec<Vec<(usize, f64)>> = vec![Vec::new(); c.regions.len()];
@@ -327,9 +325,10 @@ impl Model for MembraneFmu {
             }
             nodes.iter_mut().for_each(|n| n.1 /= total);
         }
+        let region_nodes: Vec<Vec<(usize, Point)>> = region_nodes.into_iter().map(|nodes| nodes.into_iter().map(|(i, w)| (i, radial(&mesh, i).map(|r| w * r))).collect()).collect();
         let (inlet, outlet) = mesh.end_rings();
         let (mut edges, mut clamped) = (Vec::new(), Vec::new());
-        clamped.extend(c.geometry.port_interior_nodes(&mesh));
+        clamped.extend(ports.interior_nodes());
         if io.integer(v.clamped) == 1 {
             clamped.extend(inlet.iter().chain(&outlet));
         } else {
@@ -354,7 +353,8 @@ impl Model for MembraneFmu {
             })
             .collect();
         let n = 3 * mesh.wall_nodes.len();
-        let dir = io.string(v.output_dir);
+        let snapshots = Snapshots::new(io.get(v.snapshot_interval), &io.string(v.output_dir))
+            .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot create the snapshot folder: {e}") })?;
         let fmu = MembraneFmu {
             wall,
             inlet,
@@ -362,15 +362,10 @@ impl Model for MembraneFmu {
             region_nodes,
             force: [vec![0.0; n], vec![0.0; n]],
             target: [vec![0.0; n], vec![0.0; n]],
-            snapshot_interval: io.get(v.snapshot_interval),
-            output_dir: (!dir.is_empty()).then(|| std::path::PathBuf::from(dir)),
-            snapshots: 0,
+            snapshots,
             mesh,
         };
-        if fmu.snapshot_interval > 0.0 {
-            if let Some(d) = &fmu.output_dir {
-                std::fs::create_dir_all(d).map_err(|e| ModelError::Resource { path: d.clone(), message: format!("cannot create the snapshot folder: {e}") })?;
-            }
+        if fmu.snapshots.on() {
             fmu.snapshot(0)?;
         }
         Ok(fmu)
@@ -388,7 +383,7 @@ impl Model for MembraneFmu {
             io.set(v.probes[k], (0..3).map(|d| s.y[3 * i + d] * r[d]).sum());
         }
         for (k, nodes) in self.region_nodes.iter().enumerate() {
-            let mean = nodes.iter().map(|&(i, w)| w * (0..3).map(|d| s.y[3 * i + d] * radial(&self.mesh, i)[d]).sum::<f64>()).sum();
+            let mean = nodes.iter().map(|&(i, w)| (0..3).map(|d| s.y[3 * i + d] * w[d]).sum::<f64>()).sum();
             io.set(v.region_displacement[k], mean);
         }
     }
@@ -404,23 +399,19 @@ impl Model for MembraneFmu {
         let [y0, y1] = &self.target;
         self.wall.step(step.h, f0, f1, y0, y1).map_err(|e| ModelError::Numerical(format!("membrane wall at t = {}: {e}", step.tc + step.h)))?;
         self.write_outputs(v, io);
-        if self.snapshot_interval > 0.0 {
-            let due = ((step.tc + step.h) / self.snapshot_interval + 1e-9).floor() as u64;
-            if due > self.snapshots {
-                self.snapshots = due;
-                self.snapshot(due)?;
-            }
+        if let Some(k) = self.snapshots.due(step.tc + step.h) {
+            self.snapshot(k)?;
         }
         Ok(())
     }
 
     fn save(&self) -> MembraneFmuState {
-        MembraneFmuState { wall: self.wall.state.clone(), snapshots: self.snapshots }
+        MembraneFmuState { wall: self.wall.state.clone(), snapshots: self.snapshots.written }
     }
 
     fn restore(&mut self, s: &MembraneFmuState) {
         self.wall.state.clone_from(&s.wall);
-        self.snapshots = s.snapshots;
+        self.snapshots.written = s.snapshots;
     }
 
     fn generated_resources(config: &MembraneConfig) -> Result<fmi::ResourceFiles, String> {

@@ -7,7 +7,7 @@ the wall displacement per region (peak, RMS, oscillation), and two plots.
 writes OUT_DIR/aorta-results.md (tables), OUT_DIR/aorta-outlets.png and OUT_DIR/aorta-displacement.png.
 `cargo xtask aorta` runs both scenes and this script into docs/."""
 
-import csv
+import json
 import sys
 from pathlib import Path
 
@@ -17,18 +17,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from run_output import read_series  # noqa: E402
+
 PERIOD = 60.0 / 67.0
 MMHG = 1333.22
 OUTLETS = ["brachiocephalic (port 1)", "left carotid (port 2)", "left subclavian (port 3)", "descending aorta (outlet 4)"]
 FLOWS = ["fluid.port1.flow", "fluid.port2.flow", "fluid.port3.flow", "fluid.outlet.flow"]
 PRESSURES = [f"outlet{k}.pressure" for k in range(1, 5)]
 REGIONS = ["ascending aorta and arch", "opposite to spine", "spine vicinity", "spine"]
-
-
-def read(run):
-    rows = list(csv.reader(open(Path(run) / "series.csv")))
-    header, data = rows[0], np.array([[float(x) for x in r] for r in rows[1:]])
-    return {name: data[:, k] for k, name in enumerate(header)}
 
 
 def cycles(s):
@@ -58,20 +54,34 @@ def oscillation(t, y):
     return np.sqrt(np.mean((y - smooth)[core] ** 2))
 
 
+def volume_mismatch(s):
+    """Largest |fluid volume change − wall swept volume| against the largest swept volume: the
+    fluid's change is ∫ (inlet flow − the four outflows) dt by the trapezoidal rule."""
+    net = s["fluid.probe[1].flow"] - sum(s[f] for f in FLOWS)
+    fluid = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(s["time"]) * (net[1:] + net[:-1]))])
+    swept = s["wall.wall.swept_volume"]
+    return np.max(np.abs(fluid - swept)) / np.max(np.abs(swept))
+
+
 def main(with_run, without_run, out):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    runs = {"with support": read(with_run), "without support": read(without_run)}
+    runs = {"with support": read_series(with_run), "without support": read_series(without_run)}
     lines = ["# The thoracic aorta, with and without tissue support", ""]
     lines += [f"Runs: `{Path(with_run).name}` (scenes/aorta.toml) and `{Path(without_run).name}` (scenes/aorta-nosupport.toml); "
               f"regenerate with `cargo xtask aorta`. Values over the last complete cycle.", ""]
-    for label, s in runs.items():
+    for (label, s), run in zip(runs.items(), [with_run, without_run]):
+        summary = json.loads((Path(run) / "summary.json").read_text())
         cs = cycles(s)
         last = list(cs[-1])
         lines += [f"## {label}", ""]
         changes = [change(s, cs[k], cs[k + 1]) for k in range(len(cs) - 1)]
         lines += [f"{len(cs)} cycles; cycle-to-cycle change of the outlet pressures (largest over the outlets, against the "
                   f"pressure range): " + ", ".join(f"{c:.2f}%" for c in changes) + ".", ""]
+        lines += ["Per cycle: systolic pressure at the descending outlet " + ", ".join(f"{np.max(s[PRESSURES[3]][list(c)]) / MMHG:.1f}" for c in cs)
+                  + " mmHg; wall swept volume at the cycle's end " + ", ".join(f"{s['wall.wall.swept_volume'][c[-1]]:.2f}" for c in cs) + " cm³.", ""]
+        lines += [f"Fluid volume change against the wall's swept volume: {volume_mismatch(s):.1e} of the largest swept volume. "
+                  f"{summary['steps']} steps, {summary['iterations_mean']:.2f} coupling iterations per step, {summary['wall_time_s']:.0f} s.", ""]
         lines += ["| outlet | systolic (mmHg) | diastolic (mmHg) | mean flow (mL/s) | share of the outflow |", "|---|---|---|---|---|"]
         means = [np.mean(s[f][last]) for f in FLOWS]
         for name, p, q in zip(OUTLETS, PRESSURES, means):

@@ -3,14 +3,13 @@
 the wall and the master, and iterations per step. Run with `cargo xtask bench --fsi-3d`; the
 table goes to stdout (docs/fsi-3d.md quotes it)."""
 
-import json
 import re
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+from run_output import ROOT, run_scene
+
 SCENE = ROOT / "scenes" / "tube-3d.toml"
 
 # (around, rings, along) of both components' tube.
@@ -36,11 +35,7 @@ def scene_with_mesh(folder, label, mesh):
 
 def run(scene, sets):
     with tempfile.TemporaryDirectory() as out:
-        args = ["cargo", "xtask", "run", str(scene), "--out", out, "--quiet", "--set", "time.stop=0.003"]
-        for s in sets:
-            args += ["--set", s]
-        subprocess.run(args, capture_output=True, cwd=ROOT)
-        return json.loads((Path(out) / "summary.json").read_text())
+        return run_scene(scene, out, 0.003, sets)
 
 
 def main():

@@ -7,8 +7,6 @@ waveforms, wall displacement at mid-length) against its wall time.
 writes OUT_DIR/speed-accuracy.md and OUT_DIR/speed-accuracy.png. `cargo xtask chart` runs it
 into docs/. The aorta is not in it yet (docs/aorta.md says why)."""
 
-import json
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -19,7 +17,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from bench_fsi_3d import MESHES, ROOT, scene_with_mesh  # noqa: E402
+from bench_fsi_3d import MESHES, scene_with_mesh  # noqa: E402
+from run_output import ROOT, read_series, run_scene  # noqa: E402
 
 STOP = 0.01
 QUANTITIES = {"outlet pressure": "fluid.probe[5].pressure", "outlet flow": "fluid.outlet.flow", "wall displacement at L/2": "wall.probe[3].displacement"}
@@ -27,14 +26,8 @@ SCHEMES = {"serial IQN-ILS": [], "serial Aitken": ["coupling.acceleration=aitken
 
 
 def run(scene, sets, out):
-    args = ["cargo", "xtask", "run", str(scene), "--out", str(out), "--quiet", "--set", f"time.stop={STOP}"]
-    for s in sets:
-        args += ["--set", s]
-    subprocess.run(args, capture_output=True, cwd=ROOT, check=True)
-    rows = [line.split(",") for line in (out / "series.csv").read_text().splitlines()]
-    data = np.array([[float(x) for x in r] for r in rows[1:]])
-    series = {name: data[:, k] for k, name in enumerate(rows[0])}
-    return series, json.loads((out / "summary.json").read_text())
+    summary = run_scene(scene, out, STOP, sets, check=True)
+    return read_series(out), summary
 
 
 def error(series, reference, column):

@@ -3,7 +3,6 @@ cycles with tissue support and heart motion, one without. The fluid's volume cha
 the wall's swept volume, the outlet pressures tend to periodicity, the outflow splits between
 the four outlets, support holds the spine region, and the report command writes its files."""
 
-import csv
 import json
 import subprocess
 import sys
@@ -12,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from aorta_report import PERIOD, change, cycles
 from conftest import MASTER, ROOT
-
-PERIOD = 60.0 / 67.0
+from run_output import read_series
 
 
 @pytest.fixture(scope="module")
@@ -22,9 +21,9 @@ def runs(tmp_path_factory):
     """Both scenes at once (a core each): 3 cycles with support, 1 without."""
     out = tmp_path_factory.mktemp("aorta")
     jobs = {}
-    for name, cycles in [("aorta", 3), ("aorta-nosupport", 1)]:
+    for name, count in [("aorta", 3), ("aorta-nosupport", 1)]:
         args = [MASTER, "run", str(ROOT / "scenes" / f"{name}.toml"), "--out", str(out / name), "--quiet",
-                "--fmu-dir", str(ROOT / "target" / "fmu"), "--set", f"time.stop={cycles * PERIOD}"]
+                "--fmu-dir", str(ROOT / "target" / "fmu"), "--set", f"time.stop={count * PERIOD}"]
         jobs[name] = subprocess.Popen(args, stderr=subprocess.PIPE, text=True)
     for name, job in jobs.items():
         _, err = job.communicate()
@@ -32,20 +31,9 @@ def runs(tmp_path_factory):
     return out
 
 
-def series(run):
-    rows = list(csv.reader(open(run / "series.csv")))
-    data = np.array([[float(x) for x in r] for r in rows[1:]])
-    return {name: data[:, k] for k, name in enumerate(rows[0])}
-
-
-def cycle(s, k):
-    t = s["time"]
-    return (t >= k * PERIOD - 1e-9) & (t <= (k + 1) * PERIOD + 1e-9)
-
-
 def test_the_fluid_volume_change_is_the_wall_swept_volume(runs):
     for name in ["aorta", "aorta-nosupport"]:
-        s = series(runs / name)
+        s = read_series(runs / name)
         t = s["time"]
         net = s["fluid.probe[1].flow"] - s["fluid.port1.flow"] - s["fluid.port2.flow"] - s["fluid.port3.flow"] - s["fluid.outlet.flow"]
         fluid = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(t) * (net[1:] + net[:-1]))])
@@ -57,21 +45,15 @@ def test_the_fluid_volume_change_is_the_wall_swept_volume(runs):
 
 
 def test_the_supported_aorta_tends_to_a_periodic_state_and_splits_the_flow(runs):
-    s = series(runs / "aorta")
-    changes = []
-    for k in range(2):
-        a, b = cycle(s, k), cycle(s, k + 1)
-        worst = 0.0
-        for p in [f"outlet{i}.pressure" for i in range(1, 5)]:
-            x, y = s[p][a], s[p][b]
-            m = min(len(x), len(y))
-            worst = max(worst, np.max(np.abs(x[:m] - y[:m])) / (np.max(y) - np.min(y)))
-        changes.append(worst)
+    s = read_series(runs / "aorta")
+    cs = cycles(s)
+    # The report's measure (largest change of an outlet pressure against its range), as a fraction.
+    changes = [change(s, cs[k], cs[k + 1]) / 100 for k in range(2)]
     print(f"aorta: cycle-to-cycle change of the outlet pressures {changes[0]:.3%} then {changes[1]:.3%}")
     assert changes[1] < changes[0]
     # Started at the periodic diastolic pressure: measured 1.2%, then 0.23%.
     assert changes[1] < 0.01
-    last = cycle(s, 2)
+    last = list(cs[2])
     flows = np.array([np.mean(s[f][last]) for f in ["fluid.port1.flow", "fluid.port2.flow", "fluid.port3.flow", "fluid.outlet.flow"]])
     inflow = np.mean(s["inflow.flow"][last])
     print(f"aorta, third cycle: inflow {inflow:.2f} mL/s, outflows {np.round(flows, 2)} (shares {np.round(flows / flows.sum(), 3)})")
@@ -82,8 +64,8 @@ def test_the_supported_aorta_tends_to_a_periodic_state_and_splits_the_flow(runs)
 def test_support_holds_the_spine_region(runs):
     peak = {}
     for name in ["aorta", "aorta-nosupport"]:
-        s = series(runs / name)
-        first = cycle(s, 0)
+        s = read_series(runs / name)
+        first = list(cycles(s)[0])
         peak[name] = np.max(np.abs(s["wall.region[4].displacement"][first]))
     print(f"spine region, first cycle: peak mean radial displacement {peak['aorta']:.3e} cm with support, {peak['aorta-nosupport']:.3e} without")
     assert peak["aorta"] < 0.2 * peak["aorta-nosupport"]

@@ -1,0 +1,28 @@
+"""Reading a master run folder and running a scene through `cargo xtask run`, for the
+benchmark, chart and report scripts and their tests."""
+
+import csv
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def read_series(run):
+    """series.csv of a run folder as {column name: array}."""
+    rows = list(csv.reader(open(Path(run) / "series.csv")))
+    data = np.array([[float(x) for x in r] for r in rows[1:]])
+    return {name: data[:, k] for k, name in enumerate(rows[0])}
+
+
+def run_scene(scene, out, stop, sets=(), check=False):
+    """Package and run `scene` up to `stop` with `--set` overrides into `out`; its summary.
+    With check, a failed run raises; otherwise its summary says what happened."""
+    args = ["cargo", "xtask", "run", str(scene), "--out", str(out), "--quiet", "--set", f"time.stop={stop}"]
+    for s in sets:
+        args += ["--set", s]
+    subprocess.run(args, capture_output=True, cwd=ROOT, check=check)
+    return json.loads((Path(out) / "summary.json").read_text())
