@@ -34,6 +34,7 @@ pub struct Vars {
     theta: RealVar,
     inlet_mode: IntegerVar,
     outlet_robin: IntegerVar,
+    initial_pressure: RealVar,
 }
 
 pub struct Fluid1dFmu {
@@ -109,6 +110,7 @@ impl Model for Fluid1dFmu {
             theta: t.parameter("theta", "", d.theta, Range::closed(0.5, 1.0), "Time weighting: 0.5 mid-point rule (second order), 1 implicit Euler"),
             inlet_mode: t.integer_parameter("inlet_mode", 1, 0, 1, "0 = prescribed inlet flow, 1 = prescribed inlet pressure"),
             outlet_robin: t.integer_parameter("outlet_robin", 1, 0, 1, "1 = correct the outlet pressure with outlet.dP_dQ"),
+            initial_pressure: t.parameter("initial_pressure", "dyn/cm2", 0.0, Range::ANY, "Uniform pressure of the blood at rest at the start (balance it with the wall's p0)"),
         }
     }
 
@@ -117,11 +119,13 @@ impl Model for Fluid1dFmu {
         let params = FluidParams { rho: io.get(v.rho), alpha: io.get(v.alpha), k_r: io.get(v.k_r), theta: io.get(v.theta) };
         let mut fluid = Fluid1d::new(params, c);
         let pressure_inlet = io.integer(v.inlet_mode) == 1;
-        // At rest: the flow the inlet gives, the pressure the outlet gives.
+        // At rest: the flow the inlet gives, at the initial pressure. The outlet's pressure is not
+        // known here (inputs keep their start values until the master has exchanged them), and a
+        // wrong p(t0) would stay as an odd-even oscillation of the end-of-step wall pressure.
         if !pressure_inlet {
             fluid.state.q.iter_mut().for_each(|q| *q = io.get(v.inlet_flow));
         }
-        let p = io.get(v.outlet_pressure);
+        let p = io.get(v.initial_pressure);
         fluid.state.p.iter_mut().for_each(|x| *x = p);
         fluid.state.p_mid.iter_mut().for_each(|x| *x = p);
         Ok(Fluid1dFmu { fluid, a0: vec![0.0; c.nodes], a1: vec![0.0; c.nodes], pressure_inlet, robin: io.integer(v.outlet_robin) == 1 })

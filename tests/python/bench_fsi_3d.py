@@ -3,14 +3,10 @@
 the wall and the master, and iterations per step. Run with `cargo xtask bench --fsi-3d`; the
 table goes to stdout (docs/fsi-3d.md quotes it)."""
 
-import re
 import sys
 import tempfile
-from pathlib import Path
 
-from run_output import ROOT, run_scene
-
-SCENE = ROOT / "scenes" / "tube-3d.toml"
+from run_output import run_scene, scene_with_mesh
 
 # (around, rings, along) of both components' tube.
 MESHES = {"coarse": (12, 3, 20), "medium (the scene's)": (16, 4, 40), "fine": (20, 5, 50)}
@@ -20,17 +16,6 @@ SCHEMES = {
     "serial, Aitken": ["coupling.acceleration=aitken"],
     "parallel, Aitken": ["coupling.mode=parallel", "coupling.acceleration=aitken"],
 }
-
-
-def scene_with_mesh(folder, label, mesh):
-    """The scene with both configs' resolution replaced; its own file name, so that it is
-    packaged apart."""
-    around, rings, along = mesh
-    text = SCENE.read_text()
-    text = re.sub(r"around = \d+, rings = \d+, along = \d+", f"around = {around}, rings = {rings}, along = {along}", text)
-    path = Path(folder) / f"tube-3d-bench-{label.split()[0]}.toml"
-    path.write_text(text)
-    return path
 
 
 def run(scene, sets):
@@ -45,7 +30,7 @@ def main():
         for label, mesh in MESHES.items():
             around, rings, along = mesh
             nodes = (along + 1) * (1 + rings * around)
-            scene = scene_with_mesh(folder, label, mesh)
+            scene = scene_with_mesh(folder, "tube-3d.toml", label, mesh)
             for name, sets in SCHEMES.items():
                 s = run(scene, sets)
                 steps = max(s["steps"], 1)

@@ -1,8 +1,9 @@
-"""Reading a master run folder and running a scene through `cargo xtask run`, for the
-benchmark, chart and report scripts and their tests."""
+"""Reading a master run folder, running a scene through `cargo xtask run` and changing a 3D
+scene's mesh, for the benchmark, chart and report scripts and their tests."""
 
 import csv
 import json
+import re
 import subprocess
 from pathlib import Path
 
@@ -26,3 +27,14 @@ def run_scene(scene, out, stop, sets=(), check=False):
         args += ["--set", s]
     subprocess.run(args, capture_output=True, cwd=ROOT, check=check)
     return json.loads((Path(out) / "summary.json").read_text())
+
+
+def scene_with_mesh(folder, scene, label, mesh):
+    """scenes/`scene` with the (around, rings, along) of both 3D configs replaced, written into
+    `folder` under its own file name (so that it is packaged apart)."""
+    around, rings, along = mesh
+    text = (ROOT / "scenes" / scene).read_text()
+    text = re.sub(r"around = \d+, rings = \d+, along = \d+", f"around = {around}, rings = {rings}, along = {along}", text)
+    path = Path(folder) / f"{Path(scene).stem}-{label.split()[0]}.toml"
+    path.write_text(text)
+    return path

@@ -1,14 +1,15 @@
-"""Speed against accuracy on the pressure-wave tube: each fidelity (1D; 3D coarse, medium,
-fine) and coupling scheme, its error against the finest 3D run (outlet pressure and flow
-waveforms, wall displacement at mid-length) against its wall time.
+"""Speed against accuracy on the pressure-wave tube and on the thoracic aorta: each fidelity
+(1D; 3D coarse, medium, fine) and coupling scheme, its error against the finest 3D run (outlet
+pressure and flow waveforms, wall displacement) against its wall time.
 
-    python speed_accuracy.py OUT_DIR
+    python speed_accuracy.py OUT_DIR [tube|aorta ...]
 
-writes OUT_DIR/speed-accuracy.md and OUT_DIR/speed-accuracy.png. `cargo xtask chart` runs it
-into docs/. The aorta is not in it yet (docs/aorta.md says why)."""
+writes OUT_DIR/speed-accuracy.md and OUT_DIR/speed-accuracy.png (both geometries unless named).
+`cargo xtask chart` runs it into docs/."""
 
 import sys
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -17,77 +18,149 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from bench_fsi_3d import MESHES, scene_with_mesh  # noqa: E402
-from run_output import ROOT, read_series, run_scene  # noqa: E402
+from bench_fsi_3d import MESHES  # noqa: E402
+from run_output import ROOT, read_series, run_scene, scene_with_mesh  # noqa: E402
 
-STOP = 0.01
-QUANTITIES = {"outlet pressure": "fluid.probe[5].pressure", "outlet flow": "fluid.outlet.flow", "wall displacement at L/2": "wall.probe[3].displacement"}
 SCHEMES = {"serial IQN-ILS": [], "serial Aitken": ["coupling.acceleration=aitken"], "parallel IQN-ILS": ["coupling.mode=parallel"]}
+# The aorta's wall displacement is the ring mean at 18.7 cm (descending aorta), where 1D has its
+# one radial displacement: twelve probes around the ring.
+RING_ANGLES = [30.0 * k for k in range(12)]
 
 
-def run(scene, sets, out):
-    summary = run_scene(scene, out, STOP, sets, check=True)
-    return read_series(out), summary
+def column(name):
+    return lambda s: s[name]
 
 
-def error(series, reference, column):
-    """Relative L2 error over the reference's times (the 1D run is interpolated onto them)."""
-    t = reference["time"]
-    x = np.interp(t, series["time"], series[column])
-    y = reference[column]
+def ring_mean(s):
+    return np.mean([s[f"wall.probe[{k + 1}].displacement"] for k in range(len(RING_ANGLES))], axis=0)
+
+
+@dataclass
+class Geometry:
+    """One chart row: the 1D and 3D scenes, the meshes (coarsest first, the last is the
+    reference), the time window, extra `--set`s for the 3D runs, and per quantity how to read
+    it from a 1D and from a 3D run."""
+
+    title: str
+    scene_1d: str
+    scene_3d: str
+    meshes: dict
+    stop: float
+    sets_3d: list
+    quantities: dict  # name → (1D reader, 3D reader)
+
+
+TUBE = Geometry(
+    "the pressure-wave tube", "tube-1d.toml", "tube-3d.toml", MESHES, 0.01, [],
+    {
+        "outlet pressure": (column("fluid.probe[5].pressure"), column("fluid.probe[5].pressure")),
+        "outlet flow": (column("fluid.outlet.flow"), column("fluid.outlet.flow")),
+        "wall displacement at L/2": (column("wall.probe[3].displacement"), column("wall.probe[3].displacement")),
+    },
+)
+
+AORTA = Geometry(
+    "the thoracic aorta (with support)", "aorta-1d.toml", "aorta.toml",
+    {"coarse (the scene's)": (12, 3, 48), "medium": (16, 4, 64), "fine": (20, 5, 80)}, 0.25,
+    ["components.wall.config.probes=[18.7]", f"components.wall.config.probe_angles={RING_ANGLES}",
+     'output.variables=["outlet4.pressure", "fluid.port1.flow", "fluid.outlet.flow"' + "".join(f', "wall.probe[{k + 1}].displacement"' for k in range(len(RING_ANGLES))) + "]"],
+    {
+        "descending outlet pressure": (column("outlet4.pressure"), column("outlet4.pressure")),
+        "brachiocephalic flow": (column("junction1.branch.flow"), column("fluid.port1.flow")),
+        "descending outlet flow": (column("fluid4.outlet.flow"), column("fluid.outlet.flow")),
+        "wall displacement, ring mean at 18.7 cm": (column("wall4.probe[2].displacement"), ring_mean),
+    },
+)
+
+GEOMETRIES = {"tube": TUBE, "aorta": AORTA}
+
+
+def error(x, y):
+    """Relative L2 error of x against the reference y, both at the reference's times."""
     return np.sqrt(np.mean((x - y) ** 2) / np.mean(y**2))
 
 
-def main(out_dir, meshes=MESHES):
-    """The chart over `meshes` (label → resolution, coarsest first; the last is the reference)."""
+def run_cases(g, folder):
+    """Every (fidelity, scheme) of a geometry: [(fidelity, scheme, values per quantity, summary)]."""
+    cases = []
+    for scheme, sets in SCHEMES.items():
+        out = folder / f"1d-{scheme}".replace(" ", "-")
+        summary = run_scene(ROOT / "scenes" / g.scene_1d, out, g.stop, sets)
+        cases.append(("1D", scheme, (read_series(out), 0), summary))
+        print(f"{g.title}, 1D, {scheme}: {summary['status']}, {summary['wall_time_s']:.2f} s", flush=True)
+    finest = list(g.meshes)[-1]
+    for label, mesh in g.meshes.items():
+        fidelity = "3D " + label.split()[0]
+        scene = scene_with_mesh(folder, g.scene_3d, label, mesh)
+        for scheme, sets in (SCHEMES if label != finest else {"serial IQN-ILS": []}).items():
+            out = folder / f"{fidelity}-{scheme}".replace(" ", "-")
+            summary = run_scene(scene, out, g.stop, g.sets_3d + sets)
+            cases.append((fidelity, scheme, (read_series(out), 1), summary))
+            print(f"{g.title}, {fidelity}, {scheme}: {summary['status']}, {summary['wall_time_s']:.1f} s", flush=True)
+    return cases
+
+
+def chart_rows(g, cases):
+    """Per case: (fidelity, scheme, wall time, errors per quantity, ok), and the table lines."""
+    reference, _ = cases[-1][2]
+    t = reference["time"]
+    ref = [read[1](reference) for read in g.quantities.values()]
+    resolution = " × ".join(str(n) for n in list(g.meshes.values())[-1])
+    lines = [f"## {g.title[0].upper() + g.title[1:]}", "",
+             f"Errors: relative L2 over the first {g.stop * 1e3:.0f} ms against the finest 3D run ({resolution}, serial IQN-ILS); "
+             "wall time of the whole run on this 2-core machine, one run each.", "",
+             "| fidelity | scheme | status | wall time (s) | iterations per step | " + " | ".join(g.quantities) + " |",
+             "|---|---|---|---|---|" + "---|" * len(g.quantities)]
+    points = []
+    for fidelity, scheme, (series, dim), summary in cases:
+        ok = summary["status"] == "ok"
+        errors = []
+        for read, y in zip(g.quantities.values(), ref):
+            errors.append(error(np.interp(t, series["time"], read[dim](series)), y) if ok else float("nan"))
+        points.append((fidelity, scheme, summary["wall_time_s"], errors, ok))
+        lines.append(f"| {fidelity} | {scheme} | {summary['status']} | {summary['wall_time_s']:.2f} | {summary['iterations_mean']:.2f} | "
+                     + " | ".join(f"{e:.2e}" for e in errors) + " |")
+    return points, lines + [""]
+
+
+def main(out_dir, geometries=GEOMETRIES):
+    """The chart over `geometries` (name → Geometry)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    cases = []  # (fidelity, scheme, series, summary)
+    lines = ["# Speed against accuracy", "", "Regenerate with `cargo xtask chart`. `docs/choosing-a-model.md` reads it.", ""]
+    rows = []
     with tempfile.TemporaryDirectory() as folder:
-        folder = Path(folder)
-        series, summary = run(ROOT / "scenes" / "tube-1d.toml", [], folder / "1d")
-        cases.append(("1D", "serial IQN-ILS", series, summary))
-        finest = list(meshes)[-1]
-        for label, mesh in meshes.items():
-            fidelity = "3D " + label.split()[0]
-            scene = scene_with_mesh(folder, label, mesh)
-            schemes = SCHEMES if label != finest else {"serial IQN-ILS": []}
-            for scheme, sets in schemes.items():
-                series, summary = run(scene, sets, folder / f"{fidelity}-{scheme}".replace(" ", "-"))
-                cases.append((fidelity, scheme, series, summary))
-                print(f"{fidelity}, {scheme}: {summary['status']}, {summary['wall_time_s']:.1f} s", flush=True)
-    reference = cases[-1][2]
-    resolution = " × ".join(str(n) for n in meshes[finest])
-    lines = ["# Speed against accuracy: the pressure-wave tube", "",
-             f"Errors: relative L2 over the first {STOP * 1e3:.0f} ms against the finest 3D run ({resolution}, serial IQN-ILS); "
-             "wall time of the whole run on this 2-core machine, one run each. Regenerate with `cargo xtask chart`.", "",
-             "| fidelity | scheme | status | wall time (s) | " + " | ".join(QUANTITIES) + " |", "|---|---|---|---|" + "---|" * len(QUANTITIES)]
-    points = []
-    for fidelity, scheme, series, summary in cases:
-        ok = summary["status"] == "ok"
-        errors = [error(series, reference, c) if ok else float("nan") for c in QUANTITIES.values()]
-        points.append((fidelity, scheme, summary["wall_time_s"], errors, ok))
-        lines.append(f"| {fidelity} | {scheme} | {summary['status']} | {summary['wall_time_s']:.2f} | " + " | ".join(f"{e:.2e}" for e in errors) + " |")
-    (out_dir / "speed-accuracy.md").write_text("\n".join(lines) + "\n")
+        for name, g in geometries.items():
+            (Path(folder) / name).mkdir()
+            points, table = chart_rows(g, run_cases(g, Path(folder) / name))
+            rows.append((g, points))
+            lines += table
+    (out_dir / "speed-accuracy.md").write_text("\n".join(lines))
 
-    fig, axes = plt.subplots(1, len(QUANTITIES), figsize=(15, 4.2))
+    width = max(len(g.quantities) for g, _ in rows)
+    fig, axes = plt.subplots(len(rows), width, figsize=(4 * width, 4.2 * len(rows)), squeeze=False)
     markers = {"serial IQN-ILS": "o", "serial Aitken": "s", "parallel IQN-ILS": "^"}
-    colors = {"1D": "C3"} | {"3D " + label.split()[0]: f"C{k}" for k, label in enumerate(meshes)}
-    for k, (name, ax) in enumerate(zip(QUANTITIES, axes)):
-        for fidelity, scheme, seconds, errors, ok in points:
-            if ok and errors[k] > 0:
-                ax.loglog(seconds, errors[k], markers[scheme], color=colors[fidelity], label=f"{fidelity}, {scheme}")
-        ax.set_title(name)
-        ax.set_xlabel("wall time (s)")
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0].set_ylabel("relative L2 error against the finest 3D")
-    axes[0].legend(fontsize=7)
+    for r, (g, points) in enumerate(rows):
+        colors = {"1D": "C3"} | {"3D " + label.split()[0]: f"C{k}" for k, label in enumerate(g.meshes)}
+        for k in range(width):
+            ax = axes[r, k]
+            if k >= len(g.quantities):
+                ax.axis("off")
+                continue
+            for fidelity, scheme, seconds, errors, ok in points:
+                if ok and errors[k] > 0:
+                    ax.loglog(seconds, errors[k], markers[scheme], color=colors[fidelity], label=f"{fidelity}, {scheme}")
+            ax.set_title(f"{g.title.split('(')[0].strip()}: {list(g.quantities)[k]}", fontsize=9)
+            ax.set_xlabel("wall time (s)")
+            ax.grid(True, which="both", alpha=0.3)
+        axes[r, 0].set_ylabel("relative L2 error against the finest 3D")
+        axes[r, 0].legend(fontsize=6)
     fig.tight_layout()
     fig.savefig(out_dir / "speed-accuracy.png", dpi=100)
     print(f"wrote {out_dir / 'speed-accuracy.md'} and {out_dir / 'speed-accuracy.png'}")
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    if len(sys.argv) < 2 or any(a not in GEOMETRIES for a in sys.argv[2:]):
         sys.exit(__doc__)
-    main(sys.argv[1])
+    main(sys.argv[1], {a: GEOMETRIES[a] for a in sys.argv[2:]} or GEOMETRIES)

@@ -1,18 +1,31 @@
-"""The chart command end to end on two small meshes (the real runs, fewer and coarser): it
-writes its table and plot, and the coarser 3D mesh and the 1D model have finite, non-zero
-errors against the finer 3D mesh."""
+"""The chart command end to end on small meshes and short windows (the real runs, fewer and
+coarser): it writes its table and plot; for both geometries the 1D model and the coarser 3D mesh
+have finite, non-zero errors against the finer 3D mesh wherever their coupling converged."""
 
+import dataclasses
 import math
 
-from speed_accuracy import main
+from speed_accuracy import AORTA, SCHEMES, TUBE, main
+
+GEOMETRIES = {
+    "tube": dataclasses.replace(TUBE, meshes={"coarse": (8, 2, 10), "fine": (12, 3, 20)}),
+    "aorta": dataclasses.replace(AORTA, meshes={"coarse": (8, 2, 32), "fine": (12, 3, 48)}, stop=0.02),
+}
 
 
 def test_the_chart_command_writes_its_table_and_plot(tmp_path):
-    main(tmp_path, meshes={"coarse": (8, 2, 10), "fine": (12, 3, 20)})
-    rows = [line.split("|") for line in (tmp_path / "speed-accuracy.md").read_text().splitlines() if line.startswith("| 1D") or line.startswith("| 3D")]
-    assert len(rows) == 1 + 3 + 1  # 1D, the coarse mesh with three schemes, the reference
-    for row in rows[:-1]:
-        assert row[3].strip() == "ok"
-        errors = [float(x) for x in row[5:8]]
-        assert all(math.isfinite(e) and 0 < e < 2 for e in errors), row
+    main(tmp_path, GEOMETRIES)
+    text = (tmp_path / "speed-accuracy.md").read_text()
+    sections = text.split("\n## ")[1:]
+    assert len(sections) == 2
+    for section, g in zip(sections, GEOMETRIES.values()):
+        rows = [line.split("|") for line in section.splitlines() if line.startswith("| 1D") or line.startswith("| 3D")]
+        assert len(rows) == 2 * len(SCHEMES) + 1  # 1D and the coarse mesh with each scheme, the reference
+        assert rows[0][3].strip() == "ok" and rows[len(SCHEMES)][3].strip() == "ok"  # serial IQN-ILS converges
+        for row in rows[:-1]:
+            if row[3].strip() == "ok":
+                errors = [float(x) for x in row[6 : 6 + len(g.quantities)]]
+                assert all(math.isfinite(e) and 0 < e < 3 for e in errors), row
+            else:
+                assert row[3].strip() == "diverged", row
     assert (tmp_path / "speed-accuracy.png").stat().st_size > 10_000

@@ -39,8 +39,8 @@ enum Task {
     },
     /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
     Stability,
-    /// The speed-versus-accuracy chart of the pressure-wave tube (1D, 3D coarse to fine, each
-    /// coupling scheme): docs/speed-accuracy.{md,png}, about 10 minutes.
+    /// The speed-versus-accuracy chart of the pressure-wave tube and the aorta (1D, 3D coarse
+    /// to fine, each coupling scheme): docs/speed-accuracy.{md,png}, about 40 minutes.
     Chart,
     /// Run scenes/aorta.toml and scenes/aorta-nosupport.toml (3 cycles each, about 5 minutes
     /// each on 2 cores) into runs/, then write docs/aorta-results.md and its plots.
@@ -109,7 +109,8 @@ fn main() -> Result<()> {
             run(Command::new(py).arg("tests/python/aorta_report.py").args(&runs).arg(root().join("docs")))
         }
         Task::Run { args } => {
-            package::package_all()?;
+            // Only this scene's components: packaging every scene would cost more than a short run.
+            package::package_components()?;
             // The scene's own configuration, with its --set overrides.
             let scene = args.iter().find(|a| a.ends_with(".toml")).map(PathBuf::from);
             let overrides: Vec<String> = args.windows(2).filter(|w| w[0] == "--set").map(|w| w[1].clone()).collect();

@@ -29,8 +29,21 @@ fn all_components() -> Vec<Component> {
     all
 }
 
-/// Build every component library in release mode, then write target/fmu/<name>.fmu.
+/// Build every component library in release mode, write target/fmu/<name>.fmu, and package
+/// every scene's configured components.
 pub fn package_all() -> Result<Vec<PathBuf>> {
+    let mut written = package_components()?;
+    // Components that scenes configure (mesh size, probes) are packaged per scene.
+    let mut scenes: Vec<PathBuf> = fs::read_dir(root().join("scenes"))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
+    scenes.sort();
+    for scene in scenes {
+        written.extend(package_scene(&scene, &[])?);
+    }
+    Ok(written)
+}
+
+/// Build every component library in release mode, then write target/fmu/<name>.fmu.
+pub fn package_components() -> Result<Vec<PathBuf>> {
     let components = all_components();
     let mut cargo = Command::new(env!("CARGO"));
     cargo.args(["build", "--release"]);
@@ -40,14 +53,7 @@ pub fn package_all() -> Result<Vec<PathBuf>> {
     run(&mut cargo)?;
     let out_dir = target_dir().join("fmu");
     fs::create_dir_all(&out_dir)?;
-    let mut written: Vec<PathBuf> = components.iter().map(|c| package(c, "", &out_dir.join(format!("{}.fmu", c.name)))).collect::<Result<_>>()?;
-    // Components that scenes configure (mesh size, probes) are packaged per scene.
-    let mut scenes: Vec<PathBuf> = fs::read_dir(root().join("scenes"))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "toml")).collect();
-    scenes.sort();
-    for scene in scenes {
-        written.extend(package_scene(&scene, &[])?);
-    }
-    Ok(written)
+    components.iter().map(|c| package(c, "", &out_dir.join(format!("{}.fmu", c.name)))).collect()
 }
 
 /// Package the components a scene configures into target/fmu/scenes/<scene>/<component>.fmu,

@@ -2,6 +2,7 @@
 
 pub mod heart_motion;
 pub mod inflow;
+pub mod junction;
 pub mod outlet;
 pub mod outlets;
 pub mod pressure_pulse;

@@ -1,0 +1,62 @@
+"""The 1D aorta (scenes/aorta-1d.toml: four vessels, three junctions, four RCRs) over three
+cycles through the master: volume is conserved through the junctions, and the periodic mean
+state is the Windkessels' closed form.
+
+Over a periodic cycle every compliance returns to its state, so the mean flow through outlet k
+is its mean pressure over Rp + Rd. The vessels' viscous pressure drops are below 0.1% of the
+mean pressure (8 mu L Q / R^4, about 0.1 mmHg), so all outlets see nearly one mean pressure P
+and Q_k = P / (Rp + Rd)_k, P = Q_mean / sum_k 1/(Rp + Rd)_k."""
+
+import subprocess
+
+import numpy as np
+import pytest
+
+from aorta_report import PERIOD, change, cycles
+from conftest import MASTER, ROOT
+from run_output import read_series
+
+RESISTANCES = [500.0 + 8500.0, 1900.0 + 32200.0, 750.0 + 12500.0, 150.0 + 2500.0]
+FLOWS = ["junction1.branch.flow", "junction2.branch.flow", "junction3.branch.flow", "fluid4.outlet.flow"]
+MMHG = 1333.22
+
+
+@pytest.fixture(scope="module")
+def series(tmp_path_factory):
+    out = tmp_path_factory.mktemp("aorta-1d")
+    args = [MASTER, "run", str(ROOT / "scenes" / "aorta-1d.toml"), "--out", str(out), "--quiet", "--fmu-dir", str(ROOT / "target" / "fmu")]
+    done = subprocess.run(args, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return read_series(out)
+
+
+def test_the_junctions_conserve_volume(series):
+    """∫ (inflow − the four outflows) dt is the change of the four vessels' volume, to 1e-4 of its
+    largest value (as for the 3D aorta). What is left is the coupling tolerance: each junction's
+    branch flow balances the two vessel flows of the last iteration, 1e-5 relative."""
+    s = series
+    net = s["inflow.flow"] - sum(s[f] for f in FLOWS)
+    into = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(s["time"]) * (net[1:] + net[:-1]))])
+    volume = sum(s[f"fluid{k}.volume"] for k in range(1, 5))
+    stored = volume[1:] - volume[1]  # row 0 is written before the first exchange of inputs
+    assert np.max(np.abs(into[1:] - into[1] - stored)) < 1e-4 * np.max(np.abs(stored))
+
+
+def test_the_mean_split_and_pressure_are_the_windkessels_closed_form(series):
+    s = series
+    last = list(cycles(s)[-1])
+    conductance = sum(1.0 / r for r in RESISTANCES)
+    mean_in = np.mean(s["inflow.flow"][last])
+    for flow, r in zip(FLOWS, RESISTANCES):
+        share = np.mean(s[flow][last]) / mean_in
+        assert share == pytest.approx((1.0 / r) / conductance, rel=5e-3), flow
+    pressure = np.mean(s["outlet4.pressure"][last])
+    assert pressure == pytest.approx(mean_in / conductance, rel=5e-3)
+    assert 100 < pressure / MMHG < 110
+
+
+def test_the_outlet_pressures_tend_to_periodicity(series):
+    cs = cycles(series)
+    assert len(cs) == 3
+    changes = [change(series, cs[k], cs[k + 1]) for k in range(2)]
+    assert changes[1] < changes[0] and changes[1] < 1.0, changes
