@@ -14,6 +14,7 @@ import pytest
 
 from aorta_report import PERIOD, change, cycles
 from conftest import MASTER, ROOT
+from test_rcr import slave
 from run_output import read_series
 
 RESISTANCES = [500.0 + 8500.0, 1900.0 + 32200.0, 750.0 + 12500.0, 150.0 + 2500.0]
@@ -60,3 +61,24 @@ def test_the_outlet_pressures_tend_to_periodicity(series):
     assert len(cs) == 3
     changes = [change(series, cs[k], cs[k + 1]) for k in range(2)]
     assert changes[1] < changes[0] and changes[1] < 1.0, changes
+
+
+def test_the_junction_alone_in_fmpy_passes_on_what_the_trunk_does_not_carry():
+    """Linear inputs over a step (input derivatives): the branch flow at the step's end is the
+    difference of the inputs there; the directional derivatives are +1 and -1."""
+    fmu, vrs = slave("junction")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.setReal([vrs["inflow"], vrs["outflow"]], [10.0, 3.0])
+    fmu.exitInitializationMode()
+    assert fmu.getReal([vrs["branch.flow"]]) == [7.0]
+    fmu.setRealInputDerivatives([vrs["inflow"], vrs["outflow"]], [1, 1], [100.0, -50.0])
+    fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    assert fmu.getReal([vrs["branch.flow"]])[0] == pytest.approx((10.0 + 1.0) - (3.0 - 0.5), abs=1e-12)
+    d = fmu.getDirectionalDerivative([vrs["branch.flow"]], [vrs["inflow"], vrs["outflow"]], [1.0, 0.0])
+    assert d == [1.0]
+    d = fmu.getDirectionalDerivative([vrs["branch.flow"]], [vrs["inflow"], vrs["outflow"]], [0.0, 1.0])
+    assert d == [-1.0]
+    fmu.terminate()
+    fmu.freeInstance()
