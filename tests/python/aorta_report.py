@@ -3,9 +3,13 @@ and scenes/aorta-nosupport.toml): pressures and flows at each outlet, the cycle-
 the wall displacement per region (peak, RMS, oscillation), and two plots.
 
     python aorta_report.py RUN_WITH RUN_WITHOUT OUT_DIR
+    python aorta_report.py --cycles RUN [RUN ...]
 
 writes OUT_DIR/aorta-results.md (tables), OUT_DIR/aorta-outlets.png and OUT_DIR/aorta-displacement.png.
-`cargo xtask aorta` runs both scenes and this script into docs/."""
+`cargo xtask aorta` runs both scenes and this script into docs/. With --cycles it prints, per
+run of any aorta scene (rigid included), the cycle-to-cycle change, the mean pressure drop from
+the brachiocephalic port to the descending outlet per cycle, and how much of the last cycle the
+descending outlet's flow is reversed."""
 
 import json
 import sys
@@ -134,7 +138,22 @@ def main(with_run, without_run, out):
     print(f"wrote {out / 'aorta-results.md'}, {out / 'aorta-outlets.png'}, {out / 'aorta-displacement.png'}")
 
 
+def print_cycles(run):
+    s = read_series(run)
+    cs = cycles(s)
+    changes = ", ".join(f"{change(s, cs[k], cs[k + 1]):.2f}%" for k in range(len(cs) - 1))
+    drops = ", ".join(f"{(np.mean(s[PRESSURES[0]][list(c)]) - np.mean(s[PRESSURES[3]][list(c)])) / MMHG:.2f}" for c in cs)
+    last = list(cs[-1])
+    q = s[FLOWS[3]][last]
+    print(f"{run}: {len(cs)} cycles; change {changes}; mean drop port 1 to outlet 4 per cycle {drops} mmHg; "
+          f"last cycle: descending flow reversed {100 * np.mean(q < 0):.0f}% of the time, least {q.min():.1f} mL/s")
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 4:
+    if len(sys.argv) >= 3 and sys.argv[1] == "--cycles":
+        for run in sys.argv[2:]:
+            print_cycles(run)
+    elif len(sys.argv) == 4:
+        main(*sys.argv[1:])
+    else:
         sys.exit(__doc__)
-    main(*sys.argv[1:])

@@ -3,10 +3,12 @@
 pressure and flow waveforms, wall displacement) against its wall time.
 
     python speed_accuracy.py OUT_DIR [tube|aorta ...]
+    python speed_accuracy.py OUT_DIR --replot
 
-writes OUT_DIR/speed-accuracy.md and OUT_DIR/speed-accuracy.png (both geometries unless named).
-`cargo xtask chart` runs it into docs/."""
+writes OUT_DIR/speed-accuracy.md, .png and .json (the data; both geometries unless named);
+--replot redraws the table and plot from the .json. `cargo xtask chart` runs it into docs/."""
 
+import json
 import sys
 import tempfile
 from dataclasses import dataclass
@@ -101,66 +103,94 @@ def run_cases(g, folder):
 
 
 def chart_rows(g, cases):
-    """Per case: (fidelity, scheme, wall time, errors per quantity, ok), and the table lines."""
+    """The geometry's chart data: its title, quantities and per case the fidelity, scheme,
+    status, wall time, iterations per step and errors (None where the run failed)."""
     reference, _ = cases[-1][2]
     t = reference["time"]
     ref = [read[1](reference) for read in g.quantities.values()]
-    resolution = " × ".join(str(n) for n in list(g.meshes.values())[-1])
-    lines = [f"## {g.title[0].upper() + g.title[1:]}", "",
-             f"Errors: relative L2 over the first {g.stop * 1e3:.0f} ms against the finest 3D run ({resolution}, serial IQN-ILS); "
-             "wall time of the whole run on this 2-core machine, one run each.", "",
-             "| fidelity | scheme | status | wall time (s) | iterations per step | " + " | ".join(g.quantities) + " |",
-             "|---|---|---|---|---|" + "---|" * len(g.quantities)]
     points = []
     for fidelity, scheme, (series, dim), summary in cases:
         ok = summary["status"] == "ok"
-        errors = []
-        for read, y in zip(g.quantities.values(), ref):
-            errors.append(error(np.interp(t, series["time"], read[dim](series)), y) if ok else float("nan"))
-        points.append((fidelity, scheme, summary["wall_time_s"], errors, ok))
-        lines.append(f"| {fidelity} | {scheme} | {summary['status']} | {summary['wall_time_s']:.2f} | {summary['iterations_mean']:.2f} | "
-                     + " | ".join(f"{e:.2e}" for e in errors) + " |")
-    return points, lines + [""]
+        errors = [error(np.interp(t, series["time"], read[dim](series)), y) if ok else None for read, y in zip(g.quantities.values(), ref)]
+        points.append({"fidelity": fidelity, "scheme": scheme, "status": summary["status"], "wall_time_s": summary["wall_time_s"],
+                       "iterations_per_step": summary["iterations_mean"], "errors": errors})
+    resolution = " × ".join(str(n) for n in list(g.meshes.values())[-1])
+    return {"title": g.title, "stop": g.stop, "reference": resolution, "quantities": list(g.quantities), "points": points}
 
 
-def main(out_dir, geometries=GEOMETRIES):
-    """The chart over `geometries` (name → Geometry)."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    lines = ["# Speed against accuracy", "", "Regenerate with `cargo xtask chart`. `docs/choosing-a-model.md` reads it.", ""]
-    rows = []
-    with tempfile.TemporaryDirectory() as folder:
-        for name, g in geometries.items():
-            (Path(folder) / name).mkdir()
-            points, table = chart_rows(g, run_cases(g, Path(folder) / name))
-            rows.append((g, points))
-            lines += table
-    (out_dir / "speed-accuracy.md").write_text("\n".join(lines))
+def table(row):
+    lines = [f"## {row['title'][0].upper() + row['title'][1:]}", "",
+             f"Errors: relative L2 over the first {row['stop'] * 1e3:.0f} ms against the finest 3D run ({row['reference']}, serial IQN-ILS); "
+             "wall time of the whole run on this 2-core machine, one run each.", "",
+             "| fidelity | scheme | status | wall time (s) | iterations per step | " + " | ".join(row["quantities"]) + " |",
+             "|---|---|---|---|---|" + "---|" * len(row["quantities"])]
+    for p in row["points"]:
+        errors = " | ".join("–" if e is None else f"{e:.2e}" for e in p["errors"])
+        lines.append(f"| {p['fidelity']} | {p['scheme']} | {p['status']} | {p['wall_time_s']:.2f} | {p['iterations_per_step']:.2f} | {errors} |")
+    return lines + [""]
 
-    width = max(len(g.quantities) for g, _ in rows)
+
+def plot(rows, path):
+    """One row of panels per geometry: error against wall time, a marker per scheme, a colour
+    per fidelity; the reference's wall time is the dashed line, runs that failed are listed."""
+    width = max(len(row["quantities"]) for row in rows)
     fig, axes = plt.subplots(len(rows), width, figsize=(4 * width, 4.2 * len(rows)), squeeze=False)
     markers = {"serial IQN-ILS": "o", "serial Aitken": "s", "parallel IQN-ILS": "^"}
-    for r, (g, points) in enumerate(rows):
-        colors = {"1D": "C3"} | {"3D " + label.split()[0]: f"C{k}" for k, label in enumerate(g.meshes)}
+    for r, row in enumerate(rows):
+        fidelities = list(dict.fromkeys(p["fidelity"] for p in row["points"]))
+        colors = {f: f"C{3 if f == '1D' else k - 1}" for k, f in enumerate(fidelities)}
+        reference = row["points"][-1]
+        failed = [f"{p['fidelity']}, {p['scheme']}: {p['status']}" for p in row["points"] if p["status"] != "ok"]
         for k in range(width):
             ax = axes[r, k]
-            if k >= len(g.quantities):
+            if k >= len(row["quantities"]):
                 ax.axis("off")
                 continue
-            for fidelity, scheme, seconds, errors, ok in points:
-                if ok and errors[k] > 0:
-                    ax.loglog(seconds, errors[k], markers[scheme], color=colors[fidelity], label=f"{fidelity}, {scheme}")
-            ax.set_title(f"{g.title.split('(')[0].strip()}: {list(g.quantities)[k]}", fontsize=9)
+            for p in row["points"][:-1]:
+                if p["status"] == "ok" and p["errors"][k] > 0:
+                    ax.loglog(p["wall_time_s"], p["errors"][k], markers[p["scheme"]], color=colors[p["fidelity"]], label=f"{p['fidelity']}, {p['scheme']}")
+            ax.axvline(reference["wall_time_s"], ls="--", color="0.5", label=f"{reference['fidelity']} (the reference)")
+            ax.set_title(f"{row['title'].split('(')[0].strip()}:\n{row['quantities'][k]}", fontsize=9)
             ax.set_xlabel("wall time (s)")
             ax.grid(True, which="both", alpha=0.3)
         axes[r, 0].set_ylabel("relative L2 error against the finest 3D")
         axes[r, 0].legend(fontsize=6)
+        if failed:
+            axes[r, 0].text(0.02, 0.02, "not shown:\n" + "\n".join(failed), transform=axes[r, 0].transAxes, fontsize=6, va="bottom")
     fig.tight_layout()
-    fig.savefig(out_dir / "speed-accuracy.png", dpi=100)
-    print(f"wrote {out_dir / 'speed-accuracy.md'} and {out_dir / 'speed-accuracy.png'}")
+    fig.savefig(path, dpi=100)
+
+
+def write(rows, out_dir):
+    lines = ["# Speed against accuracy", "",
+             "Regenerate with `cargo xtask chart` (the runs, about 40 minutes); redraw the plot from `speed-accuracy.json` with "
+             "`python tests/python/speed_accuracy.py docs --replot`. `docs/choosing-a-model.md` reads it.", ""]
+    for row in rows:
+        lines += table(row)
+    (out_dir / "speed-accuracy.md").write_text("\n".join(lines))
+    plot(rows, out_dir / "speed-accuracy.png")
+    print(f"wrote {out_dir / 'speed-accuracy.md'}, {out_dir / 'speed-accuracy.png'} and {out_dir / 'speed-accuracy.json'}")
+
+
+def main(out_dir, geometries=GEOMETRIES):
+    """The chart over `geometries` (name → Geometry): runs every case, then writes the table,
+    the plot and the data (speed-accuracy.json) into out_dir."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        for name, g in geometries.items():
+            (Path(folder) / name).mkdir()
+            rows.append(chart_rows(g, run_cases(g, Path(folder) / name)))
+    (out_dir / "speed-accuracy.json").write_text(json.dumps(rows, indent=1))
+    write(rows, out_dir)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2 or any(a not in GEOMETRIES for a in sys.argv[2:]):
+    args = sys.argv[1:]
+    if args[1:] == ["--replot"]:
+        write(json.loads((Path(args[0]) / "speed-accuracy.json").read_text()), Path(args[0]))
+    elif not args or any(a not in GEOMETRIES for a in args[1:]):
         sys.exit(__doc__)
-    main(sys.argv[1], {a: GEOMETRIES[a] for a in sys.argv[2:]} or GEOMETRIES)
+    else:
+        main(args[0], {a: GEOMETRIES[a] for a in args[1:]} or GEOMETRIES)

@@ -1,5 +1,5 @@
 """The aorta scenes through the master at their coarse CI resolution (the scenes' own): three
-cycles with tissue support and heart motion, one without. The fluid's volume change balances
+cycles each with tissue support and heart motion and without. The fluid's volume change balances
 the wall's swept volume, the outlet pressures tend to periodicity, the outflow splits between
 the four outlets, support holds the spine region, and the report command writes its files."""
 
@@ -18,10 +18,10 @@ from run_output import read_series
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """Both scenes at once (a core each): 3 cycles with support, 1 without."""
+    """Both scenes at once (a core each), three cycles each."""
     out = tmp_path_factory.mktemp("aorta")
     jobs = {}
-    for name, count in [("aorta", 3), ("aorta-nosupport", 1)]:
+    for name, count in [("aorta", 3), ("aorta-nosupport", 3)]:
         args = [MASTER, "run", str(ROOT / "scenes" / f"{name}.toml"), "--out", str(out / name), "--quiet",
                 "--fmu-dir", str(ROOT / "target" / "fmu"), "--set", f"time.stop={count * PERIOD}"]
         jobs[name] = subprocess.Popen(args, stderr=subprocess.PIPE, text=True)
@@ -44,21 +44,31 @@ def test_the_fluid_volume_change_is_the_wall_swept_volume(runs):
         assert mismatch < 1e-4
 
 
-def test_the_supported_aorta_tends_to_a_periodic_state_and_splits_the_flow(runs):
-    s = read_series(runs / "aorta")
+# Over a periodic cycle every Windkessel compliance returns to its state, so outlet k carries
+# its mean pressure over Rp + Rd; the pressure differences along the aorta are below 0.2 mmHg of
+# about 105 (docs/aorta.md), so the shares are those of the conductances 1/(Rp + Rd).
+RESISTANCES = [500.0 + 8500.0, 1900.0 + 32200.0, 750.0 + 12500.0, 150.0 + 2500.0]
+
+
+@pytest.mark.parametrize("name", ["aorta", "aorta-nosupport"])
+def test_the_aorta_tends_to_a_periodic_state_and_splits_the_flow_as_its_windkessels(runs, name):
+    s = read_series(runs / name)
     cs = cycles(s)
     # The report's measure (largest change of an outlet pressure against its range), as a fraction.
     changes = [change(s, cs[k], cs[k + 1]) / 100 for k in range(2)]
-    print(f"aorta: cycle-to-cycle change of the outlet pressures {changes[0]:.3%} then {changes[1]:.3%}")
+    print(f"{name}: cycle-to-cycle change of the outlet pressures {changes[0]:.3%} then {changes[1]:.3%}")
     assert changes[1] < changes[0]
-    # Started at the periodic diastolic pressure: measured 1.2%, then 0.23%.
+    # Measured 1.2% then 0.23% with support, 1.75% then 0.72% without.
     assert changes[1] < 0.01
     last = list(cs[2])
     flows = np.array([np.mean(s[f][last]) for f in ["fluid.port1.flow", "fluid.port2.flow", "fluid.port3.flow", "fluid.outlet.flow"]])
     inflow = np.mean(s["inflow.flow"][last])
-    print(f"aorta, third cycle: inflow {inflow:.2f} mL/s, outflows {np.round(flows, 2)} (shares {np.round(flows / flows.sum(), 3)})")
-    assert abs(flows.sum() / inflow - 1) < 0.05
-    assert np.all(flows > 0) and flows[3] == flows.max()
+    conductances = np.array([1.0 / r for r in RESISTANCES])
+    print(f"{name}, third cycle: inflow {inflow:.2f} mL/s, outflows {np.round(flows, 2)} (shares {np.round(flows / flows.sum(), 4)}, "
+          f"closed form {np.round(conductances / conductances.sum(), 4)})")
+    assert abs(flows.sum() / inflow - 1) < 0.01
+    # Measured within 0.2% of the closed form in both runs.
+    assert flows / flows.sum() == pytest.approx(conductances / conductances.sum(), rel=0.01)
 
 
 def test_support_holds_the_spine_region(runs):

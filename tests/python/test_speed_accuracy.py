@@ -1,5 +1,5 @@
 """The chart command end to end on small meshes and short windows (the real runs, fewer and
-coarser): it writes its table and plot; for both geometries the 1D model and the coarser 3D mesh
+coarser): it writes its table, plot and data; for both geometries the 1D model and the coarser 3D mesh
 have finite, non-zero errors against the finer 3D mesh wherever their coupling converged."""
 
 import dataclasses
@@ -29,3 +29,4 @@ def test_the_chart_command_writes_its_table_and_plot(tmp_path):
             else:
                 assert row[3].strip() == "diverged", row
     assert (tmp_path / "speed-accuracy.png").stat().st_size > 10_000
+    assert (tmp_path / "speed-accuracy.json").stat().st_size > 1_000
