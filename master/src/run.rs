@@ -444,7 +444,12 @@ impl Runner {
                     if self.on_max == OnMaxIterations::Error {
                         let (first, last) = (history[0], history[history.len() - 1]);
                         let trend = if last > first {
-                            format!("the residual grew from {first:.3e} to {last:.3e}: the iteration diverges (lower coupling.omega or use aitken or iqn-ils)")
+                            let advice = match self.acceleration {
+                                Acceleration::IqnIls(_) => "lower coupling.omega or the time step",
+                                Acceleration::Aitken(_) => "use iqn-ils, or lower coupling.omega",
+                                Acceleration::Constant(_) => "lower coupling.omega or use aitken or iqn-ils",
+                            };
+                            format!("the residual grew from {first:.3e} to {last:.3e}: the iteration diverges ({advice})")
                         } else {
                             format!("the residual fell from {first:.3e} to {last:.3e}, not below the tolerance (raise coupling.max_iterations or relax the tolerances)")
                         };

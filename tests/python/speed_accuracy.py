@@ -90,11 +90,10 @@ def run_cases(g, folder):
         summary = run_scene(ROOT / "scenes" / g.scene_1d, out, g.stop, sets)
         cases.append(("1D", scheme, (read_series(out), 0), summary))
         print(f"{g.title}, 1D, {scheme}: {summary['status']}, {summary['wall_time_s']:.2f} s", flush=True)
-    finest = list(g.meshes)[-1]
     for label, mesh in g.meshes.items():
         fidelity = "3D " + label.split()[0]
         scene = scene_with_mesh(folder, g.scene_3d, label, mesh)
-        for scheme, sets in (SCHEMES if label != finest else {"serial IQN-ILS": []}).items():
+        for scheme, sets in SCHEMES.items():
             out = folder / f"{fidelity}-{scheme}".replace(" ", "-")
             summary = run_scene(scene, out, g.stop, g.sets_3d + sets)
             cases.append((fidelity, scheme, (read_series(out), 1), summary))
@@ -105,7 +104,7 @@ def run_cases(g, folder):
 def chart_rows(g, cases):
     """The geometry's chart data: its title, quantities and per case the fidelity, scheme,
     status, wall time, iterations per step and errors (None where the run failed)."""
-    reference, _ = cases[-1][2]
+    reference, _ = cases[-len(SCHEMES)][2]  # the finest mesh, serial IQN-ILS
     t = reference["time"]
     ref = [read[1](reference) for read in g.quantities.values()]
     points = []
@@ -132,24 +131,29 @@ def table(row):
 
 def plot(rows, path):
     """One row of panels per geometry: error against wall time, a marker per scheme, a colour
-    per fidelity; the reference's wall time is the dashed line, runs that failed are listed."""
+    per fidelity; the finest mesh's wall times are vertical lines, runs that failed are listed."""
     width = max(len(row["quantities"]) for row in rows)
     fig, axes = plt.subplots(len(rows), width, figsize=(4 * width, 4.2 * len(rows)), squeeze=False)
     markers = {"serial IQN-ILS": "o", "serial Aitken": "s", "parallel IQN-ILS": "^"}
+    lines = {"serial IQN-ILS": "--", "serial Aitken": ":", "parallel IQN-ILS": "-."}
     for r, row in enumerate(rows):
         fidelities = list(dict.fromkeys(p["fidelity"] for p in row["points"]))
         colors = {f: f"C{3 if f == '1D' else k - 1}" for k, f in enumerate(fidelities)}
-        reference = row["points"][-1]
+        reference = row["points"][-len(SCHEMES)]
+        finest = reference["fidelity"]
         failed = [f"{p['fidelity']}, {p['scheme']}: {p['status']}" for p in row["points"] if p["status"] != "ok"]
         for k in range(width):
             ax = axes[r, k]
             if k >= len(row["quantities"]):
                 ax.axis("off")
                 continue
-            for p in row["points"][:-1]:
-                if p["status"] == "ok" and p["errors"][k] > 0:
+            for p in row["points"]:
+                if p["status"] != "ok":
+                    continue
+                if p["fidelity"] == finest:  # its errors are the coupling tolerance's or nil: its cost is what it shows
+                    ax.axvline(p["wall_time_s"], ls=lines[p["scheme"]], color="0.5", label=f"{finest}, {p['scheme']}" + (" (the reference)" if p is reference else ""))
+                else:
                     ax.loglog(p["wall_time_s"], p["errors"][k], markers[p["scheme"]], color=colors[p["fidelity"]], label=f"{p['fidelity']}, {p['scheme']}")
-            ax.axvline(reference["wall_time_s"], ls="--", color="0.5", label=f"{reference['fidelity']} (the reference)")
             ax.set_title(f"{row['title'].split('(')[0].strip()}:\n{row['quantities'][k]}", fontsize=9)
             ax.set_xlabel("wall time (s)")
             ax.grid(True, which="both", alpha=0.3)

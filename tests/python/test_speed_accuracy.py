@@ -1,6 +1,7 @@
 """The chart command end to end on small meshes and short windows (the real runs, fewer and
 coarser): it writes its table, plot and data; for both geometries the 1D model and the coarser 3D mesh
-have finite, non-zero errors against the finer 3D mesh wherever their coupling converged."""
+have finite, non-zero errors against the finer 3D mesh wherever their coupling converged, and
+the other schemes on the finer mesh reach its solution."""
 
 import dataclasses
 import math
@@ -20,13 +21,18 @@ def test_the_chart_command_writes_its_table_and_plot(tmp_path):
     assert len(sections) == 2
     for section, g in zip(sections, GEOMETRIES.values()):
         rows = [line.split("|") for line in section.splitlines() if line.startswith("| 1D") or line.startswith("| 3D")]
-        assert len(rows) == 2 * len(SCHEMES) + 1  # 1D and the coarse mesh with each scheme, the reference
-        assert rows[0][3].strip() == "ok" and rows[len(SCHEMES)][3].strip() == "ok"  # serial IQN-ILS converges
-        for row in rows[:-1]:
+        assert len(rows) == 3 * len(SCHEMES)  # 1D and both meshes, each with every scheme
+        reference = 2 * len(SCHEMES)  # the finer mesh, serial IQN-ILS
+        for k in [0, len(SCHEMES), reference]:
+            assert rows[k][2].strip() == "serial IQN-ILS" and rows[k][3].strip() == "ok", rows[k]  # serial IQN-ILS converges
+        assert all(float(e) == 0 for e in rows[reference][6 : 6 + len(g.quantities)])
+        for row in rows[:reference]:
             if row[3].strip() == "ok":
                 errors = [float(x) for x in row[6 : 6 + len(g.quantities)]]
                 assert all(math.isfinite(e) and 0 < e < 3 for e in errors), row
             else:
                 assert row[3].strip() == "diverged", row
+        for row in rows[reference + 1 :]:  # the other schemes on the reference mesh reach its solution
+            assert row[3].strip() == "diverged" or all(float(e) < 1e-3 for e in row[6 : 6 + len(g.quantities)]), row
     assert (tmp_path / "speed-accuracy.png").stat().st_size > 10_000
     assert (tmp_path / "speed-accuracy.json").stat().st_size > 1_000
