@@ -40,7 +40,7 @@ enum Task {
     /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
     Stability,
     /// The speed-versus-accuracy chart of the pressure-wave tube and the aorta (1D, 3D coarse
-    /// to fine, each coupling scheme): docs/speed-accuracy.{md,png}, about 40 minutes.
+    /// to fine, each coupling scheme): docs/speed-accuracy.{md,png,json}, about 50 minutes.
     Chart,
     /// Run scenes/aorta.toml and scenes/aorta-nosupport.toml (3 cycles each, about 5 minutes
     /// each on 2 cores) into runs/, then write docs/aorta-results.md and its plots.
