@@ -25,6 +25,9 @@ from run_output import read_series  # noqa: E402
 
 PERIOD = 60.0 / 67.0
 MMHG = 1333.22
+# Rp + Rd of the four outlets (Table 1), in the order of OUTLETS: over a periodic cycle each
+# carries its mean pressure over this.
+RESISTANCES = [500.0 + 8500.0, 1900.0 + 32200.0, 750.0 + 12500.0, 150.0 + 2500.0]
 OUTLETS = ["brachiocephalic (port 1)", "left carotid (port 2)", "left subclavian (port 3)", "descending aorta (outlet 4)"]
 FLOWS = ["fluid.port1.flow", "fluid.port2.flow", "fluid.port3.flow", "fluid.outlet.flow"]
 PRESSURES = [f"outlet{k}.pressure" for k in range(1, 5)]

@@ -83,21 +83,17 @@ def error(x, y):
 
 
 def run_cases(g, folder):
-    """Every (fidelity, scheme) of a geometry: [(fidelity, scheme, values per quantity, summary)]."""
+    """Every (fidelity, scheme) of a geometry, 1D first and the finest mesh last:
+    [(fidelity, scheme, (series, 0 for a 1D run or 1 for a 3D one), summary)]."""
+    models = [("1D", ROOT / "scenes" / g.scene_1d, [], 0)]
+    models += [("3D " + label.split()[0], scene_with_mesh(folder, g.scene_3d, label, mesh), g.sets_3d, 1) for label, mesh in g.meshes.items()]
     cases = []
-    for scheme, sets in SCHEMES.items():
-        out = folder / f"1d-{scheme}".replace(" ", "-")
-        summary = run_scene(ROOT / "scenes" / g.scene_1d, out, g.stop, sets)
-        cases.append(("1D", scheme, (read_series(out), 0), summary))
-        print(f"{g.title}, 1D, {scheme}: {summary['status']}, {summary['wall_time_s']:.2f} s", flush=True)
-    for label, mesh in g.meshes.items():
-        fidelity = "3D " + label.split()[0]
-        scene = scene_with_mesh(folder, g.scene_3d, label, mesh)
+    for fidelity, scene, extra, dim in models:
         for scheme, sets in SCHEMES.items():
             out = folder / f"{fidelity}-{scheme}".replace(" ", "-")
-            summary = run_scene(scene, out, g.stop, g.sets_3d + sets)
-            cases.append((fidelity, scheme, (read_series(out), 1), summary))
-            print(f"{g.title}, {fidelity}, {scheme}: {summary['status']}, {summary['wall_time_s']:.1f} s", flush=True)
+            summary = run_scene(scene, out, g.stop, extra + sets)
+            cases.append((fidelity, scheme, (read_series(out), dim), summary))
+            print(f"{g.title}, {fidelity}, {scheme}: {summary['status']}, {summary['wall_time_s']:.2f} s", flush=True)
     return cases
 
 

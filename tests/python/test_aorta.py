@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aorta_report import PERIOD, change, cycles
+from aorta_report import PERIOD, RESISTANCES, change, cycles
 from conftest import MASTER, ROOT
 from run_output import read_series
 
@@ -47,7 +47,6 @@ def test_the_fluid_volume_change_is_the_wall_swept_volume(runs):
 # Over a periodic cycle every Windkessel compliance returns to its state, so outlet k carries
 # its mean pressure over Rp + Rd; the pressure differences along the aorta are below 0.2 mmHg of
 # about 105 (docs/aorta.md), so the shares are those of the conductances 1/(Rp + Rd).
-RESISTANCES = [500.0 + 8500.0, 1900.0 + 32200.0, 750.0 + 12500.0, 150.0 + 2500.0]
 
 
 @pytest.mark.parametrize("name", ["aorta", "aorta-nosupport"])

@@ -12,14 +12,12 @@ import subprocess
 import numpy as np
 import pytest
 
-from aorta_report import PERIOD, change, cycles
+from aorta_report import MMHG, RESISTANCES, change, cycles
 from conftest import MASTER, ROOT
 from test_rcr import slave
 from run_output import read_series
 
-RESISTANCES = [500.0 + 8500.0, 1900.0 + 32200.0, 750.0 + 12500.0, 150.0 + 2500.0]
 FLOWS = ["junction1.branch.flow", "junction2.branch.flow", "junction3.branch.flow", "fluid4.outlet.flow"]
-MMHG = 1333.22
 
 
 @pytest.fixture(scope="module")
