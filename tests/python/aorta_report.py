@@ -8,8 +8,9 @@ the wall displacement per region (peak, RMS, oscillation), and two plots.
 writes OUT_DIR/aorta-results.md (tables), OUT_DIR/aorta-outlets.png and OUT_DIR/aorta-displacement.png.
 `cargo xtask aorta` runs both scenes and this script into docs/. With --cycles it prints, per
 run of any aorta scene (rigid included), the cycle-to-cycle change, the mean pressure drop from
-the brachiocephalic port to the descending outlet per cycle, and how much of the last cycle the
-descending outlet's flow is reversed."""
+the brachiocephalic port to the descending outlet per cycle, how much of the last cycle the
+descending outlet's flow is reversed, and per outlet its last cycle's systolic/diastolic
+pressure, share of the outflow and least flow."""
 
 import json
 import sys
@@ -150,6 +151,10 @@ def print_cycles(run):
     q = s[FLOWS[3]][last]
     print(f"{run}: {len(cs)} cycles; change {changes}; mean drop port 1 to outlet 4 per cycle {drops} mmHg; "
           f"last cycle: descending flow reversed {100 * np.mean(q < 0):.0f}% of the time, least {q.min():.1f} mL/s")
+    means = [np.mean(s[f][last]) for f in FLOWS]
+    for name, p, f, m in zip(OUTLETS, PRESSURES, FLOWS, means):
+        print(f"  {name}: {np.max(s[p][last]) / MMHG:.1f}/{np.min(s[p][last]) / MMHG:.1f} mmHg, "
+              f"{100 * m / sum(means):.2f}% of the outflow, least flow {np.min(s[f][last]):.1f} mL/s")
 
 
 if __name__ == "__main__":

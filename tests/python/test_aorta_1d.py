@@ -46,6 +46,11 @@ def test_the_mean_split_and_pressure_are_the_windkessels_closed_form(series):
     last = list(cycles(s)[-1])
     conductance = sum(1.0 / r for r in RESISTANCES)
     mean_in = np.mean(s["inflow.flow"][last])
+    for k, (flow, r) in enumerate(zip(FLOWS, RESISTANCES)):
+        p = s[f"outlet{k + 1}.pressure"][last] / MMHG
+        print(f"outlet {k + 1}: {p.max():.1f}/{p.min():.1f} mmHg, {100 * np.mean(s[flow][last]) / mean_in:.2f}% of the inflow "
+              f"(closed form {100 / r / conductance:.2f}%)")
+    print(f"mean pressure at outlet 4: {np.mean(s['outlet4.pressure'][last]) / MMHG:.2f} mmHg (closed form {mean_in / conductance / MMHG:.2f})")
     for flow, r in zip(FLOWS, RESISTANCES):
         share = np.mean(s[flow][last]) / mean_in
         assert share == pytest.approx((1.0 / r) / conductance, rel=5e-3), flow
@@ -58,6 +63,7 @@ def test_the_outlet_pressures_tend_to_periodicity(series):
     cs = cycles(series)
     assert len(cs) == 3
     changes = [change(series, cs[k], cs[k + 1]) for k in range(2)]
+    print(f"cycle-to-cycle change {changes[0]:.2f}%, then {changes[1]:.2f}%")
     assert changes[1] < changes[0] and changes[1] < 1.0, changes
 
 
