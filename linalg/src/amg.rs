@@ -1,0 +1,763 @@
+//! Smoothed-aggregation algebraic multigrid (SA-AMG), a preconditioner for the symmetric
+//! positive definite matrices of P1 Poisson problems (the pressure equation).
+//!
+//! Method: Vaněk, Mandel & Brezina, "Algebraic multigrid by smoothed aggregation for second and
+//! fourth order elliptic problems", Computing 56 (1996) 179–196. Unknowns are grouped greedily
+//! into aggregates of strongly connected neighbours; the tentative prolongator T is the
+//! piecewise-constant indicator of the aggregates (the constant is the near-null space of a
+//! Poisson operator); one damped-Jacobi step on the filtered matrix smooths it,
+//! P = (I − ω D_F⁻¹ A_F) T with ω = 4 / (3 ρ(D_F⁻¹ A_F)); the coarse operator is Pᵀ A P; recurse.
+//! The V-cycle smooths with forward Gauss–Seidel before and backward Gauss–Seidel after the
+//! coarse correction, which makes it a symmetric positive definite operator, so a valid CG
+//! preconditioner. The coarsest level is solved by dense Cholesky (faer).
+//!
+//! Cost: setup is O(nnz) in time and memory per level (aggregation, one sparse product for P,
+//! two for Pᵀ A P, each row by row with a marker array), and levels shrink about 10× per level
+//! in 3D, so O(n) in all: measured 0.75 µs per unknown on 7-point grids up to 64³. Operator
+//! complexity Σ nnz(A_l)/nnz(A_0) is 1.3–1.6 on 3D Poisson (7-point or P1), 1.9 on a grid
+//! stretched 10× in one direction. One application costs three passes over each A_l (forward
+//! sweep, residual, backward sweep) and one over each P_l and R_l, so a few fine-grid
+//! matrix–vector products; it allocates nothing. Under CG the iteration count stays flat under
+//! refinement (7 at 10³…40³ for a smooth right-hand side; 10–12 at 20³…64³ for a rough one).
+//!
+//! Use with faer's `conjugate_gradient` (`&Amg` is its `precond`), but with
+//! `InitialGuessStatus::MaybeNonZero` and x = 0: in faer 0.24.4 `Zero` never copies b into the
+//! residual, so CG iterates on uninitialised memory and reports convergence to a wrong answer.
+//!
+//! Limits: scalar problems only (one near-null vector, the constant; elasticity would need the
+//! rigid-body modes). Serial, and Gauss–Seidel does not parallelise; the cycle is memory-bound
+//! (about 7 ns per fine nonzero in cache, 11 ns beyond it). The matrix must be definite: a
+//! pure-Neumann pressure matrix (singular) fails in the coarse Cholesky with an Err unless one
+//! pressure is pinned. Symmetry is assumed, not checked. Anisotropy not aligned with the mesh
+//! and high-contrast coefficients slow the convergence; strong aligned anisotropy coarsens
+//! along it only (semi-coarsening), which raises the complexity.
+
+use std::fmt;
+use std::sync::{Mutex, PoisonError};
+
+use faer::dyn_stack::{MemStack, StackReq};
+use faer::matrix_free::{LinOp, Precond};
+use faer::sparse::SparseRowMatRef;
+use faer::{Mat, MatMut, MatRef, Par, Side};
+
+/// Marks "no aggregate" and "no slot yet" in index arrays.
+const NONE: usize = usize::MAX;
+/// When coarsening stalls above `coarse_size`, a coarsest level up to this size is still
+/// factored densely (O(n³) setup, O(n²) per cycle); beyond it, it is only smoothed.
+const DENSE_LIMIT: usize = 2000;
+/// A coarsening that keeps more than this fraction of the unknowns has stalled: stop there.
+const STALL_RATIO: f64 = 0.9;
+/// Power iterations for ρ(D_F⁻¹ A_F); the estimate only sets the damping ω, so a few suffice.
+const POWER_ITERATIONS: usize = 15;
+/// Symmetric Gauss–Seidel sweeps (each way) on a coarsest level too large to factor.
+const COARSE_SWEEPS: usize = 4;
+
+/// Parameters of the setup and the cycle.
+#[derive(Clone, Debug)]
+pub struct AmgParams {
+    /// Strength-of-connection threshold θ on the finest level (dimensionless, in [0, 1)):
+    /// a_ij is strong when |a_ij| ≥ θ·sqrt(a_ii·a_jj). Halved on each coarser level, as in
+    /// Vaněk et al. Larger θ gives smaller aggregates, more levels and a higher complexity, but
+    /// follows anisotropy. Default 0.08 (3D).
+    pub strength: f64,
+    /// Stop coarsening at a level of at most this many unknowns (≥ 1), solved by dense
+    /// Cholesky. Default 500.
+    pub coarse_size: usize,
+    /// Most levels, the finest included (≥ 1). Default 20.
+    pub max_levels: usize,
+    /// Gauss–Seidel sweeps before (forward) and after (backward) the coarse correction on each
+    /// level (≥ 1). Default 1.
+    pub smoothing_sweeps: usize,
+}
+
+impl Default for AmgParams {
+    fn default() -> Self {
+        AmgParams { strength: 0.08, coarse_size: 500, max_levels: 20, smoothing_sweeps: 1 }
+    }
+}
+
+/// Owned compressed sparse rows, the format of every level (columns need not be sorted).
+#[derive(Clone, Debug, Default)]
+struct Csr {
+    ncols: usize,
+    row_ptr: Vec<usize>,
+    col_idx: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl Csr {
+    fn nrows(&self) -> usize {
+        self.row_ptr.len() - 1
+    }
+
+    fn nnz(&self) -> usize {
+        self.val.len()
+    }
+
+    fn entries(&self, i: usize) -> std::ops::Range<usize> {
+        self.row_ptr[i]..self.row_ptr[i + 1]
+    }
+
+    /// Copies faer's view, which may be non-compact (`row_nnz`) and so cannot be used as is.
+    fn from_faer(a: SparseRowMatRef<'_, usize, f64>) -> Result<Csr, String> {
+        let (n, m) = (a.nrows(), a.ncols());
+        if n != m || n == 0 {
+            return Err(format!("AMG needs a non-empty square matrix, got {n}×{m}"));
+        }
+        let symbolic = a.symbolic();
+        let (ptr, row_nnz, idx, val) = (symbolic.row_ptr(), symbolic.row_nnz(), symbolic.col_idx(), a.val());
+        let mut out = Csr { ncols: n, row_ptr: vec![0], ..Csr::default() };
+        for i in 0..n {
+            let end = row_nnz.map_or(ptr[i + 1], |nnz| ptr[i] + nnz[i]);
+            for k in ptr[i]..end {
+                if !val[k].is_finite() {
+                    return Err(format!("AMG: matrix entry ({i}, {}) is {}", idx[k], val[k]));
+                }
+                out.col_idx.push(idx[k]);
+                out.val.push(val[k]);
+            }
+            out.row_ptr.push(out.col_idx.len());
+        }
+        Ok(out)
+    }
+
+    /// The diagonal (duplicates summed); Gauss–Seidel and Jacobi need it positive.
+    fn positive_diagonal(&self, level: usize) -> Result<Vec<f64>, String> {
+        let mut diag = vec![0.0; self.nrows()];
+        for (i, d) in diag.iter_mut().enumerate() {
+            *d = self.entries(i).filter(|&k| self.col_idx[k] == i).map(|k| self.val[k]).sum();
+            if d.is_nan() || *d <= 0.0 {
+                return Err(format!("AMG level {level}: diagonal entry {i} is {d}, not positive definite"));
+            }
+        }
+        Ok(diag)
+    }
+
+    /// Transpose by counting sort (rows of the result come out sorted).
+    fn transpose(&self) -> Csr {
+        let mut row_ptr = vec![0; self.ncols + 1];
+        for &j in &self.col_idx {
+            row_ptr[j + 1] += 1;
+        }
+        for j in 0..self.ncols {
+            row_ptr[j + 1] += row_ptr[j];
+        }
+        let (mut col_idx, mut val, mut next) = (vec![0; self.nnz()], vec![0.0; self.nnz()], row_ptr.clone());
+        for i in 0..self.nrows() {
+            for k in self.entries(i) {
+                let slot = &mut next[self.col_idx[k]];
+                (col_idx[*slot], val[*slot]) = (i, self.val[k]);
+                *slot += 1;
+            }
+        }
+        Csr { ncols: self.nrows(), row_ptr, col_idx, val }
+    }
+
+    /// self · other, row by row (Gustavson): `slot[j]` is where column j of the row being
+    /// built sits, so each row costs its number of scalar products, with no search or sort.
+    fn multiply(&self, other: &Csr) -> Csr {
+        let mut slot = vec![NONE; other.ncols];
+        let mut out = Csr { ncols: other.ncols, row_ptr: vec![0], ..Csr::default() };
+        for i in 0..self.nrows() {
+            let row_start = out.col_idx.len();
+            for k in self.entries(i) {
+                let (mid, a_ik) = (self.col_idx[k], self.val[k]);
+                for m in other.entries(mid) {
+                    let (j, product) = (other.col_idx[m], a_ik * other.val[m]);
+                    if slot[j] != NONE && slot[j] >= row_start {
+                        out.val[slot[j]] += product;
+                    } else {
+                        slot[j] = out.col_idx.len();
+                        out.col_idx.push(j);
+                        out.val.push(product);
+                    }
+                }
+            }
+            out.row_ptr.push(out.col_idx.len());
+        }
+        out
+    }
+
+    fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
+        self.entries(i).map(|k| self.val[k] * x[self.col_idx[k]]).sum()
+    }
+
+    /// y = self · x, or y += self · x when `accumulate`.
+    fn spmv(&self, x: &[f64], y: &mut [f64], accumulate: bool) {
+        for (i, yi) in y.iter_mut().enumerate() {
+            let product = self.row_dot(i, x);
+            *yi = if accumulate { *yi + product } else { product };
+        }
+    }
+}
+
+/// One Gauss–Seidel sweep, x_i += (b_i − (A x)_i) / a_ii, in increasing or decreasing order.
+fn gauss_seidel(a: &Csr, inv_diag: &[f64], b: &[f64], x: &mut [f64], forward: bool) {
+    let mut relax = |i: usize| x[i] += (b[i] - a.row_dot(i, x)) * inv_diag[i];
+    if forward {
+        (0..a.nrows()).for_each(&mut relax);
+    } else {
+        (0..a.nrows()).rev().for_each(&mut relax);
+    }
+}
+
+/// Marks the strong off-diagonal entries (aligned with `a.val`): |a_ij| ≥ θ sqrt(a_ii a_jj).
+fn strong_entries(a: &Csr, diag: &[f64], theta: f64) -> Vec<bool> {
+    let mut strong = vec![false; a.nnz()];
+    for i in 0..a.nrows() {
+        for k in a.entries(i) {
+            let (j, magnitude) = (a.col_idx[k], a.val[k].abs());
+            strong[k] = j != i && magnitude > 0.0 && magnitude >= theta * (diag[i] * diag[j]).sqrt();
+        }
+    }
+    strong
+}
+
+/// Greedy aggregation in the three passes of Vaněk et al. Returns each unknown's aggregate and
+/// their count. Unknowns without strong connections (Dirichlet identity rows, weakly coupled
+/// nodes) get none: their rows of P are zero and the smoother alone resolves them.
+fn aggregate(a: &Csr, strong: &[bool]) -> (Vec<usize>, usize) {
+    let n = a.nrows();
+    let strong_neighbours = |i: usize| {
+        a.entries(i).filter(|&k| strong[k]).map(|k| (a.col_idx[k], a.val[k].abs()))
+    };
+    let has_strong = |i: usize| strong_neighbours(i).next().is_some();
+    let (mut agg, mut count) = (vec![NONE; n], 0);
+    // Pass 1: an unknown whose whole strong neighbourhood is free makes it an aggregate.
+    for i in 0..n {
+        if agg[i] == NONE && has_strong(i) && strong_neighbours(i).all(|(j, _)| agg[j] == NONE) {
+            agg[i] = count;
+            strong_neighbours(i).for_each(|(j, _)| agg[j] = count);
+            count += 1;
+        }
+    }
+    // Pass 2: a leftover joins the pass-1 aggregate it is most strongly connected to (it has
+    // one, or pass 1 would have taken it).
+    let seeded = agg.clone();
+    for i in 0..n {
+        if agg[i] == NONE {
+            let seeded_neighbours = strong_neighbours(i).filter(|&(j, _)| seeded[j] != NONE);
+            if let Some((j, _)) = seeded_neighbours.max_by(|p, q| p.1.total_cmp(&q.1)) {
+                agg[i] = seeded[j];
+            }
+        }
+    }
+    // Pass 3, a guard: leftovers with strong neighbours form aggregates with the free ones.
+    for i in 0..n {
+        if agg[i] == NONE && has_strong(i) {
+            agg[i] = count;
+            for (j, _) in strong_neighbours(i) {
+                if agg[j] == NONE {
+                    agg[j] = count;
+                }
+            }
+            count += 1;
+        }
+    }
+    (agg, count)
+}
+
+/// P = (I − ω D_F⁻¹ A_F) T. A_F keeps the strong entries of A and lumps the weak ones onto the
+/// diagonal, so that A_F 1 = A 1 (P keeps the constants) and P stays as sparse as the aggregates.
+fn smoothed_prolongator(a: &Csr, diag: &[f64], strong: &[bool], agg: &[usize], n_coarse: usize) -> Csr {
+    let n = a.nrows();
+    let weak_sum = |i: usize| a.entries(i).filter(|&k| a.col_idx[k] != i && !strong[k]).map(|k| a.val[k]).sum::<f64>();
+    let filtered_diag: Vec<f64> = (0..n).map(|i| diag[i] + weak_sum(i)).collect();
+    // Jacobi scaling D_F, or A's diagonal where lumping (positive entries from obtuse P1
+    // tetrahedra, or a zero row sum) leaves it non-positive.
+    let scaling: Vec<f64> = (0..n).map(|i| if filtered_diag[i] > 0.0 { filtered_diag[i] } else { diag[i] }).collect();
+    let strong_entries = |i: usize| a.entries(i).filter(|&k| strong[k]);
+    let filtered_row_dot =
+        |i: usize, x: &[f64]| filtered_diag[i] * x[i] + strong_entries(i).map(|k| a.val[k] * x[a.col_idx[k]]).sum::<f64>();
+    let gershgorin = (0..n)
+        .map(|i| (filtered_diag[i].abs() + strong_entries(i).map(|k| a.val[k].abs()).sum::<f64>()) / scaling[i])
+        .fold(0.0, f64::max);
+    let rho = jacobi_spectral_radius(&scaling, filtered_row_dot).map_or(gershgorin, |rho| rho.min(gershgorin));
+    let omega = 4.0 / (3.0 * rho);
+    let mut slot = vec![NONE; n_coarse];
+    let mut p = Csr { ncols: n_coarse, row_ptr: vec![0], ..Csr::default() };
+    for i in 0..n {
+        if agg[i] != NONE {
+            let row_start = p.col_idx.len();
+            let mut add = |coarse: usize, v: f64| {
+                if slot[coarse] != NONE && slot[coarse] >= row_start {
+                    p.val[slot[coarse]] += v;
+                } else {
+                    slot[coarse] = p.col_idx.len();
+                    p.col_idx.push(coarse);
+                    p.val.push(v);
+                }
+            };
+            let weight = omega / scaling[i];
+            add(agg[i], 1.0 - weight * filtered_diag[i]);
+            for k in strong_entries(i).filter(|&k| agg[a.col_idx[k]] != NONE) {
+                add(agg[a.col_idx[k]], -weight * a.val[k]);
+            }
+        }
+        p.row_ptr.push(p.col_idx.len());
+    }
+    p
+}
+
+/// ρ(D⁻¹ B) for symmetric B (given by rows) and positive D, by power iteration in the D inner
+/// product, where D⁻¹ B is self-adjoint: the Rayleigh quotients approach ρ from below. None if
+/// the iteration breaks down.
+fn jacobi_spectral_radius(d: &[f64], row_dot: impl Fn(usize, &[f64]) -> f64) -> Option<f64> {
+    let n = d.len();
+    // A fixed pseudo-random start (a multiplicative hash), reproducible and rich in all modes.
+    let hash = |i: usize| ((i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+    let (mut x, mut y, mut rho) = ((0..n).map(hash).collect::<Vec<f64>>(), vec![0.0; n], 0.0);
+    for _ in 0..POWER_ITERATIONS {
+        let norm = x.iter().zip(d).map(|(xi, di)| di * xi * xi).sum::<f64>().sqrt();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return None;
+        }
+        x.iter_mut().for_each(|xi| *xi /= norm);
+        (0..n).for_each(|i| y[i] = row_dot(i, &x));
+        rho = x.iter().zip(&y).map(|(xi, yi)| xi * yi).sum();
+        (0..n).for_each(|i| x[i] = y[i] / d[i]);
+    }
+    (rho > 0.0).then_some(rho)
+}
+
+/// A level above the coarsest: its operator, smoother and transfers to the next level.
+struct Level {
+    a: Csr,
+    inv_diag: Vec<f64>,
+    prolongation: Csr,
+    restriction: Csr,
+}
+
+enum CoarseSolver {
+    /// Row-major n×n Cholesky factor L of the coarsest operator (upper part zero).
+    Cholesky(Vec<f64>),
+    /// Coarsening stalled on a level too large to factor: symmetric Gauss–Seidel only.
+    Smoother(Vec<f64>),
+}
+
+impl CoarseSolver {
+    fn new(a: &Csr, diag: &[f64], dense_limit: usize) -> Result<CoarseSolver, String> {
+        let n = a.nrows();
+        if n > dense_limit {
+            return Ok(CoarseSolver::Smoother(diag.iter().map(|d| 1.0 / d).collect()));
+        }
+        let mut dense = Mat::<f64>::zeros(n, n);
+        for i in 0..n {
+            a.entries(i).for_each(|k| dense[(i, a.col_idx[k])] += a.val[k]);
+        }
+        let llt = dense.llt(Side::Lower).map_err(|e| {
+            format!("AMG: the coarsest operator ({n} unknowns) is not positive definite ({e:?}): is the matrix singular, e.g. a pure-Neumann pressure with no pinned value?")
+        })?;
+        let l = llt.L();
+        Ok(CoarseSolver::Cholesky((0..n * n).map(|k| l[(k / n, k % n)]).collect()))
+    }
+}
+
+/// Per-level vectors of the cycle, allocated once in the setup.
+struct Work {
+    x: Vec<f64>,
+    b: Vec<f64>,
+    residual: Vec<f64>,
+}
+
+/// The SA-AMG hierarchy; `apply` performs one V-cycle.
+pub struct Amg {
+    levels: Vec<Level>,
+    coarsest: Csr,
+    coarse_solver: CoarseSolver,
+    sweeps: usize,
+    work: Mutex<Vec<Work>>,
+}
+
+impl Amg {
+    /// `a`: the matrix in CSR, square, symmetric, positive definite (rows of Dirichlet
+    /// unknowns may be identity rows with no off-diagonal entries: they get no aggregate).
+    pub fn new(a: SparseRowMatRef<'_, usize, f64>, params: &AmgParams) -> Result<Amg, String> {
+        let positive = [params.coarse_size, params.max_levels, params.smoothing_sweeps].iter().all(|&p| p > 0);
+        if !(0.0..1.0).contains(&params.strength) || !positive {
+            return Err(format!("AMG parameters out of range: {params:?}"));
+        }
+        let mut a = Csr::from_faer(a)?;
+        let mut levels = Vec::new();
+        let mut diag = a.positive_diagonal(0)?;
+        while a.nrows() > params.coarse_size && levels.len() + 1 < params.max_levels {
+            let theta = params.strength * 0.5f64.powi(levels.len() as i32);
+            let strong = strong_entries(&a, &diag, theta);
+            let (agg, n_coarse) = aggregate(&a, &strong);
+            if n_coarse == 0 || n_coarse as f64 > STALL_RATIO * a.nrows() as f64 {
+                break;
+            }
+            let prolongation = smoothed_prolongator(&a, &diag, &strong, &agg, n_coarse);
+            let restriction = prolongation.transpose();
+            let coarse = restriction.multiply(&a.multiply(&prolongation));
+            let coarse_diag = coarse.positive_diagonal(levels.len() + 1)?;
+            let inv_diag = diag.iter().map(|d| 1.0 / d).collect();
+            levels.push(Level { a: std::mem::replace(&mut a, coarse), inv_diag, prolongation, restriction });
+            diag = coarse_diag;
+        }
+        let coarse_solver = CoarseSolver::new(&a, &diag, params.coarse_size.max(DENSE_LIMIT))?;
+        let sizes = levels.iter().map(|l| l.a.nrows()).chain([a.nrows()]);
+        let work = sizes.map(|m| Work { x: vec![0.0; m], b: vec![0.0; m], residual: vec![0.0; m] }).collect();
+        Ok(Amg { levels, coarsest: a, coarse_solver, sweeps: params.smoothing_sweeps, work: Mutex::new(work) })
+    }
+
+    /// One V-cycle, z ≈ A⁻¹ r, from z = 0: a symmetric positive definite operator. Panics if
+    /// `r` or `z` is not of the matrix's size. Concurrent calls take turns (one work set).
+    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+        let mut work = self.work.lock().unwrap_or_else(PoisonError::into_inner);
+        work[0].b.copy_from_slice(r);
+        self.vcycle(&mut work);
+        z.copy_from_slice(&work[0].x);
+    }
+
+    /// Number of levels, the finest and the coarsest included.
+    pub fn levels(&self) -> usize {
+        self.levels.len() + 1
+    }
+
+    /// Σ nnz(A_l) / nnz(A_0): the cost of a cycle relative to the smoothing on the finest level.
+    pub fn operator_complexity(&self) -> f64 {
+        let total: usize = self.levels.iter().map(|l| l.a.nnz()).sum::<usize>() + self.coarsest.nnz();
+        total as f64 / self.levels.first().map_or(self.coarsest.nnz(), |l| l.a.nnz()) as f64
+    }
+
+    /// Unknowns per level, finest first.
+    pub fn sizes(&self) -> Vec<usize> {
+        self.levels.iter().map(|l| l.a.nrows()).chain([self.coarsest.nrows()]).collect()
+    }
+
+    fn dim(&self) -> usize {
+        self.sizes()[0]
+    }
+
+    /// V-cycle on `work[0].b` into `work[0].x`. The post-smoother is the adjoint of the
+    /// pre-smoother (backward versus forward sweeps), which makes the cycle symmetric.
+    fn vcycle(&self, work: &mut [Work]) {
+        for (l, level) in self.levels.iter().enumerate() {
+            let (fine, coarse) = work.split_at_mut(l + 1);
+            let w = &mut fine[l];
+            w.x.fill(0.0);
+            for _ in 0..self.sweeps {
+                gauss_seidel(&level.a, &level.inv_diag, &w.b, &mut w.x, true);
+            }
+            (0..w.b.len()).for_each(|i| w.residual[i] = w.b[i] - level.a.row_dot(i, &w.x));
+            level.restriction.spmv(&w.residual, &mut coarse[0].b, false);
+        }
+        if let Some(w) = work.last_mut() {
+            self.solve_coarsest(&w.b, &mut w.x);
+        }
+        for (l, level) in self.levels.iter().enumerate().rev() {
+            let (fine, coarse) = work.split_at_mut(l + 1);
+            let w = &mut fine[l];
+            level.prolongation.spmv(&coarse[0].x, &mut w.x, true);
+            for _ in 0..self.sweeps {
+                gauss_seidel(&level.a, &level.inv_diag, &w.b, &mut w.x, false);
+            }
+        }
+    }
+
+    fn solve_coarsest(&self, b: &[f64], x: &mut [f64]) {
+        let n = b.len();
+        match &self.coarse_solver {
+            CoarseSolver::Cholesky(l) => {
+                for i in 0..n {
+                    let row = &l[i * n..i * n + i];
+                    x[i] = (b[i] - row.iter().zip(&x[..i]).map(|(lij, xj)| lij * xj).sum::<f64>()) / l[i * n + i];
+                }
+                // Lᵀ x = y by columns of Lᵀ, i.e. contiguous rows of L.
+                for i in (0..n).rev() {
+                    x[i] /= l[i * n + i];
+                    let xi = x[i];
+                    l[i * n..i * n + i].iter().zip(&mut x[..i]).for_each(|(lij, xj)| *xj -= lij * xi);
+                }
+            }
+            CoarseSolver::Smoother(inv_diag) => {
+                x.fill(0.0);
+                (0..COARSE_SWEEPS).for_each(|_| gauss_seidel(&self.coarsest, inv_diag, b, x, true));
+                (0..COARSE_SWEEPS).for_each(|_| gauss_seidel(&self.coarsest, inv_diag, b, x, false));
+            }
+        }
+    }
+}
+
+impl fmt::Debug for Amg {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Amg").field("sizes", &self.sizes()).field("operator_complexity", &self.operator_complexity()).finish()
+    }
+}
+
+/// faer's Krylov solvers apply the preconditioner column by column through these traits.
+impl LinOp<f64> for Amg {
+    fn apply_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+
+    fn nrows(&self) -> usize {
+        self.dim()
+    }
+
+    fn ncols(&self) -> usize {
+        self.dim()
+    }
+
+    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _par: Par, _stack: &mut MemStack) {
+        out.copy_from(rhs);
+        self.apply_in_place(out, Par::Seq, MemStack::new(&mut []));
+    }
+
+    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+        LinOp::apply(self, out, rhs, par, stack)
+    }
+}
+
+impl Precond<f64> for Amg {
+    fn apply_in_place_scratch(&self, _rhs_ncols: usize, _par: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+
+    fn apply_in_place(&self, mut rhs: MatMut<'_, f64>, _par: Par, _stack: &mut MemStack) {
+        let mut work = self.work.lock().unwrap_or_else(PoisonError::into_inner);
+        for c in 0..rhs.ncols() {
+            // Through the work vectors: faer's columns need not be contiguous.
+            (0..rhs.nrows()).for_each(|i| work[0].b[i] = rhs[(i, c)]);
+            self.vcycle(&mut work);
+            (0..rhs.nrows()).for_each(|i| rhs[(i, c)] = work[0].x[i]);
+        }
+    }
+
+    fn conj_apply_in_place(&self, rhs: MatMut<'_, f64>, par: Par, stack: &mut MemStack) {
+        self.apply_in_place(rhs, par, stack)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::dyn_stack::MemBuffer;
+    use faer::matrix_free::conjugate_gradient::{conjugate_gradient, conjugate_gradient_scratch, CgParams};
+    use faer::matrix_free::InitialGuessStatus;
+    use faer::sparse::{SparseRowMat, Triplet};
+
+    /// A Dirichlet problem A u = b whose discrete solution `exact` is known.
+    struct Problem {
+        a: SparseRowMat<usize, f64>,
+        b: Vec<f64>,
+        exact: Vec<f64>,
+    }
+
+    /// Deterministic numbers in [−0.5, 0.5) (xorshift), so failures reproduce.
+    fn noise(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+
+    fn grid_coords(i: usize, m: usize) -> [usize; 3] {
+        [i % m, i / m % m, i / (m * m)]
+    }
+
+    /// Assembles `entries` (a_ij, duplicates summed) with the `fixed` rows as identity rows,
+    /// b_i = u_i, and their columns moved to the right-hand side so that A stays symmetric.
+    fn dirichlet_problem(exact: Vec<f64>, mut b: Vec<f64>, fixed: &[bool], entries: &[(usize, usize, f64)]) -> Problem {
+        let n = exact.len();
+        let mut triplets: Vec<_> = (0..n).filter(|&i| fixed[i]).map(|i| Triplet::new(i, i, 1.0)).collect();
+        (0..n).filter(|&i| fixed[i]).for_each(|i| b[i] = exact[i]);
+        for &(i, j, v) in entries.iter().filter(|e| !fixed[e.0]) {
+            if fixed[j] {
+                b[i] -= v * exact[j];
+            } else {
+                triplets.push(Triplet::new(i, j, v));
+            }
+        }
+        let a = SparseRowMat::try_new_from_triplets(n, n, &triplets).expect("valid triplets");
+        Problem { a, b, exact }
+    }
+
+    /// 7-point −Δu = −12 on m³ nodes with spacings h, rows scaled by the cell volume as a P1
+    /// stiffness is. The stencil is exact on quadratics, so u = 1 + x² + 2y² + 3z² is the
+    /// discrete solution. Boundary nodes and those `pinned` are Dirichlet.
+    fn poisson_7pt(m: usize, h: [f64; 3], pinned: impl Fn(usize) -> bool) -> Problem {
+        let (n, vol) = (m * m * m, h[0] * h[1] * h[2]);
+        let exact = (0..n).map(|i| {
+            let x = grid_coords(i, m).map(|c| c as f64);
+            1.0 + (x[0] * h[0]).powi(2) + 2.0 * (x[1] * h[1]).powi(2) + 3.0 * (x[2] * h[2]).powi(2)
+        });
+        let fixed: Vec<bool> = (0..n).map(|i| pinned(i) || grid_coords(i, m).iter().any(|&c| c == 0 || c == m - 1)).collect();
+        let mut entries = Vec::new();
+        for i in (0..n).filter(|&i| !fixed[i]) {
+            for (d, stride) in [1, m, m * m].into_iter().enumerate() {
+                let w = vol / (h[d] * h[d]);
+                entries.extend([(i, i, 2.0 * w), (i, i - stride, -w), (i, i + stride, -w)]);
+            }
+        }
+        dirichlet_problem(exact.collect(), vec![-12.0 * vol; n], &fixed, &entries)
+    }
+
+    /// P1 Laplacian on m³ jittered nodes of the unit cube, each cell cut into the 6 Kuhn
+    /// tetrahedra: unstructured-like stencils with positive off-diagonals. u = 1 + x + 2y − 3z
+    /// lies in the P1 space, so it is the discrete solution.
+    fn poisson_p1(m: usize, seed: u64) -> Problem {
+        let (n, h, mut state) = (m * m * m, 1.0 / (m - 1) as f64, seed);
+        let id = |c: [usize; 3]| c[0] + m * (c[1] + m * c[2]);
+        let fixed: Vec<bool> = (0..n).map(|i| grid_coords(i, m).iter().any(|&c| c == 0 || c == m - 1)).collect();
+        let nodes: Vec<[f64; 3]> = (0..n)
+            .map(|i| grid_coords(i, m).map(|c| c as f64 * h + if fixed[i] { 0.0 } else { 0.2 * h * noise(&mut state) }))
+            .collect();
+        let cross = |p: [f64; 3], q: [f64; 3]| [p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]];
+        let dot = |p: [f64; 3], q: [f64; 3]| p[0] * q[0] + p[1] * q[1] + p[2] * q[2];
+        let mut entries = Vec::new();
+        for cell in (0..(m - 1).pow(3)).map(|i| grid_coords(i, m - 1)) {
+            for axes in [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]] {
+                // The Kuhn tetrahedron walks from the cell's low corner along `axes`.
+                let mut corner = cell;
+                let mut tet = [id(corner); 4];
+                for (v, &axis) in axes.iter().enumerate() {
+                    corner[axis] += 1;
+                    tet[v + 1] = id(corner);
+                }
+                let e = [1, 2, 3].map(|v| [0, 1, 2].map(|d| nodes[tet[v]][d] - nodes[tet[0]][d]));
+                let det = dot(e[0], cross(e[1], e[2]));
+                // Odd permutations of the axes give negatively oriented tetrahedra: |det| = 6 vol.
+                assert!(det.abs() > 1e-3 * h.powi(3), "degenerate tetrahedron");
+                // Barycentric gradients: rows of the inverse edge matrix, and minus their sum.
+                let g = [cross(e[1], e[2]), cross(e[2], e[0]), cross(e[0], e[1])].map(|r| r.map(|x| x / det));
+                let grads = [[0, 1, 2].map(|d| -g[0][d] - g[1][d] - g[2][d]), g[0], g[1], g[2]];
+                for (p, q) in (0..16).map(|k| (k / 4, k % 4)) {
+                    entries.push((tet[p], tet[q], dot(grads[p], grads[q]) * det.abs() / 6.0));
+                }
+            }
+        }
+        let exact = nodes.iter().map(|x| 1.0 + x[0] + 2.0 * x[1] - 3.0 * x[2]).collect();
+        dirichlet_problem(exact, vec![0.0; n], &fixed, &entries)
+    }
+
+    /// faer's CG preconditioned by `amg` to relative residual 1e-8, from x = 0. Checks the true
+    /// residual and the error against the exact solution; returns the iteration count.
+    fn solve(problem: &Problem, amg: &Amg) -> usize {
+        let (a, n) = (problem.a.as_ref(), problem.b.len());
+        let rhs = Mat::from_fn(n, 1, |i, _| problem.b[i]);
+        let mut x = Mat::<f64>::zeros(n, 1);
+        // Not InitialGuessStatus::Zero: with it, faer 0.24.4 never copies b into its residual
+        // (conjugate_gradient.rs) and iterates on uninitialised memory.
+        let params = CgParams { rel_tolerance: 1e-8, max_iters: 200, initial_guess: InitialGuessStatus::MaybeNonZero, ..Default::default() };
+        let mut buffer = MemBuffer::new(conjugate_gradient_scratch(amg, a, 1, Par::Seq));
+        let info = conjugate_gradient(x.as_mut(), amg, a, rhs.as_ref(), params, |_| {}, Par::Seq, MemStack::new(&mut buffer))
+            .expect("PCG converges");
+        let residual = (&rhs - a * &x).norm_l2() / rhs.norm_l2();
+        let error = (0..n).map(|i| (x[(i, 0)] - problem.exact[i]).abs()).fold(0.0, f64::max);
+        let scale = problem.exact.iter().fold(0.0f64, |m, u| m.max(u.abs()));
+        assert!(residual < 2e-8, "true relative residual {residual:e}");
+        assert!(error < 1e-6 * scale, "max error {error:e} against the manufactured solution");
+        info.iter_count
+    }
+
+    /// Sets up, solves, prints the numbers; returns the PCG iteration count and the hierarchy.
+    fn report(name: &str, problem: &Problem) -> (usize, Amg) {
+        let amg = Amg::new(problem.a.as_ref(), &AmgParams::default()).expect("AMG setup");
+        let iterations = solve(problem, &amg);
+        let (n, complexity) = (problem.b.len(), amg.operator_complexity());
+        eprintln!("{name}: n = {n}, PCG iterations {iterations}, levels {:?}, operator complexity {complexity:.2}", amg.sizes());
+        (iterations, amg)
+    }
+
+    /// Mesh independence: the most iterations within 1.5× the fewest, and few in all.
+    fn assert_flat(counts: &[usize]) {
+        let (fewest, most) = (counts.iter().min().copied().unwrap_or(0), counts.iter().max().copied().unwrap_or(0));
+        assert!(most as f64 <= 1.5 * fewest as f64 && most <= 25, "iteration counts {counts:?} grow with the mesh");
+    }
+
+    #[test]
+    fn iterations_stay_flat_under_refinement_7_point() {
+        let counts = [10, 20, 40].map(|m| {
+            let (iterations, amg) = report(&format!("7-point {m}³"), &poisson_7pt(m, [1.0 / (m - 1) as f64; 3], |_| false));
+            assert!(amg.operator_complexity() < 2.0);
+            iterations
+        });
+        assert_flat(&counts);
+    }
+
+    #[test]
+    fn iterations_stay_flat_under_refinement_p1_tetrahedra() {
+        let counts = [10, 20, 32].map(|m| {
+            let (iterations, amg) = report(&format!("P1 jittered Kuhn tetrahedra {m}³"), &poisson_p1(m, 7));
+            assert!(amg.operator_complexity() < 2.0);
+            iterations
+        });
+        assert_flat(&counts);
+    }
+
+    #[test]
+    fn vcycle_is_symmetric_positive_definite() {
+        let problem = poisson_p1(16, 3);
+        let n = problem.b.len();
+        let amg = Amg::new(problem.a.as_ref(), &AmgParams { coarse_size: 50, ..AmgParams::default() }).expect("AMG setup");
+        assert!(amg.levels() >= 3, "a hierarchy deep enough to test, got {:?}", amg.sizes());
+        let dot = |p: &[f64], q: &[f64]| p.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
+        let mut state = 12345;
+        for _ in 0..5 {
+            let x: Vec<f64> = (0..n).map(|_| noise(&mut state)).collect();
+            let y: Vec<f64> = (0..n).map(|_| noise(&mut state)).collect();
+            let (mut mx, mut my) = (vec![0.0; n], vec![0.0; n]);
+            amg.apply(&x, &mut mx);
+            amg.apply(&y, &mut my);
+            let asymmetry = (dot(&mx, &y) - dot(&x, &my)).abs() / (dot(&mx, &mx) * dot(&y, &y)).sqrt();
+            let rayleigh = dot(&mx, &x) / dot(&x, &x);
+            eprintln!("V-cycle M: |<Mx,y> − <x,My>| / (|Mx| |y|) = {asymmetry:.1e}, <Mx,x>/<x,x> = {rayleigh:.3}");
+            assert!(asymmetry < 1e-12 && rayleigh > 0.0);
+        }
+    }
+
+    #[test]
+    fn dirichlet_rows_inside_and_tiny_matrices_work() {
+        // About a tenth of the interior pinned: identity rows scattered through the matrix.
+        let mut state = 99;
+        let pinned: Vec<bool> = (0..24usize.pow(3)).map(|_| noise(&mut state) < -0.4).collect();
+        let (iterations, _) = report("7-point 24³, scattered Dirichlet rows", &poisson_7pt(24, [1.0 / 23.0; 3], |i| pinned[i]));
+        assert!(iterations <= 25);
+        // Smaller than coarse_size: one level, and the V-cycle is the exact solve.
+        let tiny = poisson_7pt(5, [0.25; 3], |_| false);
+        let amg = Amg::new(tiny.a.as_ref(), &AmgParams::default()).expect("AMG setup");
+        assert_eq!((amg.levels(), amg.sizes()), (1, vec![125]));
+        let mut z = vec![0.0; 125];
+        amg.apply(&tiny.b, &mut z);
+        let error = z.iter().zip(&tiny.exact).map(|(z, u)| (z - u).abs()).fold(0.0, f64::max);
+        assert!(error < 1e-12, "coarse solve error {error:e}");
+        assert_eq!(solve(&tiny, &amg), 1);
+        // All Dirichlet (no aggregate can form) and too large to factor: smoothing only.
+        let n = 3 * DENSE_LIMIT;
+        let all_fixed = dirichlet_problem((0..n).map(|i| i as f64).collect(), vec![0.0; n], &vec![true; n], &[]);
+        let amg = Amg::new(all_fixed.a.as_ref(), &AmgParams::default()).expect("AMG setup");
+        assert_eq!((amg.levels(), solve(&all_fixed, &amg)), (1, 1));
+    }
+
+    #[test]
+    fn stretched_grid_converges() {
+        // Spacing 10× smaller in z: the z couplings are 100× the others.
+        for m in [20, 40] {
+            let h = 1.0 / (m - 1) as f64;
+            let (iterations, _) = report(&format!("7-point {m}³, h_z = h/10"), &poisson_7pt(m, [h, h, h / 10.0], |_| false));
+            assert!(iterations <= 25);
+        }
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let matrix = |n: usize, m: usize, entries: &[(usize, usize, f64)]| {
+            let triplets: Vec<_> = entries.iter().map(|&(i, j, v)| Triplet::new(i, j, v)).collect();
+            SparseRowMat::<usize, f64>::try_new_from_triplets(n, m, &triplets).expect("valid triplets")
+        };
+        assert!(Amg::new(matrix(2, 3, &[(0, 0, 1.0)]).as_ref(), &AmgParams::default()).is_err());
+        assert!(Amg::new(matrix(2, 2, &[(0, 0, 1.0), (1, 1, -1.0)]).as_ref(), &AmgParams::default()).is_err());
+        assert!(Amg::new(matrix(1, 1, &[(0, 0, f64::NAN)]).as_ref(), &AmgParams::default()).is_err());
+        assert!(Amg::new(matrix(1, 1, &[(0, 0, 1.0)]).as_ref(), &AmgParams { strength: 1.5, ..AmgParams::default() }).is_err());
+        // Pure-Neumann 1D Laplacian: singular, caught by the coarse Cholesky.
+        let neumann: Vec<_> = (0..10)
+            .flat_map(|i: usize| [(i, i, if i == 0 || i == 9 { 1.0 } else { 2.0 }), (i, i.wrapping_sub(1), -1.0), (i, i + 1, -1.0)])
+            .filter(|&(_, j, _)| j < 10)
+            .collect();
+        let message = Amg::new(matrix(10, 10, &neumann).as_ref(), &AmgParams::default()).err();
+        eprintln!("singular matrix: {message:?}");
+        assert!(message.is_some());
+    }
+}

@@ -1,0 +1,296 @@
+//! The seam: a symmetric positive definite solver and a general one, each set up from values
+//! in a fixed [`Pattern`] and then asked for solutions. The physics chooses a backend by name
+//! ([`SpdBackend`]) and never touches faer itself.
+//!
+//! - [`Cholesky`]: faer's sparse supernodal LLᵀ (AMD ordering), symbolic once, numeric per
+//!   `setup`. Exact, but its factor grows faster than the matrix (O(n^{4/3}) memory and
+//!   O(n^{5/3}) per solve on a tube refined in all directions).
+//! - [`AmgCg`]: faer's conjugate gradient preconditioned by one smoothed-aggregation V-cycle
+//!   ([`crate::amg`]): O(n) per iteration and a nearly constant iteration count.
+//! - [`JacobiBicgstab`]: faer's BiCGSTAB with a diagonal preconditioner, for the
+//!   non-symmetric, mass-dominated momentum matrices of small time steps.
+//!
+//! Nothing allocates in `solve`: every workspace is sized in `new` or `setup`.
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::matrix_free::bicgstab::{bicgstab, bicgstab_scratch, BicgParams};
+use faer::matrix_free::conjugate_gradient::{conjugate_gradient, conjugate_gradient_scratch, CgParams};
+use faer::matrix_free::{InitialGuessStatus, LinOp, Precond};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
+use faer::{Conj, MatMut, MatRef, Par, Side};
+
+use crate::amg::{Amg, AmgParams};
+use crate::pattern::Pattern;
+
+/// What a solve did.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SolveInfo {
+    pub iterations: usize,
+    /// Relative residual ‖b − A x‖/‖b‖ at the end (0 for a direct solve).
+    pub residual: f64,
+}
+
+/// Tolerances of an iterative solve: stop when ‖r‖ ≤ max(relative ‖r₀‖, 1e-14 ‖b‖,
+/// absolute), with r₀ the residual of the initial guess. Relative to r₀, not b: a solve
+/// warm-started from a nearby solution (a coupling subiteration) then still resolves its own
+/// change, however small next to b; the floor keeps it above round-off.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    pub relative: f64,
+    pub absolute: f64,
+    pub max_iterations: usize,
+}
+
+/// Round-off floor of a stopping test, relative to ‖b‖.
+const FLOOR: f64 = 1e-14;
+
+/// The absolute stopping threshold for A x = b from the guess x.
+fn threshold(pattern: &Pattern, values: &[f64], b: &[f64], x: &[f64], tolerance: &Tolerance, work: &mut [f64]) -> f64 {
+    pattern.multiply(values, x, work);
+    let r0 = b.iter().zip(work.iter()).map(|(b, ax)| (b - ax) * (b - ax)).sum::<f64>().sqrt();
+    let norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+    (tolerance.relative * r0).max(FLOOR * norm).max(tolerance.absolute)
+}
+
+impl Default for Tolerance {
+    fn default() -> Self {
+        Tolerance { relative: 1e-10, absolute: 0.0, max_iterations: 500 }
+    }
+}
+
+/// Which SPD backend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SpdBackend {
+    Cholesky,
+    #[default]
+    AmgCg,
+}
+
+impl SpdBackend {
+    pub fn name(self) -> &'static str {
+        match self {
+            SpdBackend::Cholesky => "cholesky",
+            SpdBackend::AmgCg => "amg-cg",
+        }
+    }
+}
+
+/// A solver of A x = b for symmetric positive definite A with a fixed pattern.
+pub trait SpdSolver: Send {
+    /// Take new values of A (in the pattern given at construction).
+    fn setup(&mut self, values: &[f64]) -> Result<(), String>;
+    /// Solve A x = b. On entry x is the initial guess (iterative backends start from it).
+    fn solve(&mut self, b: &[f64], x: &mut [f64]) -> Result<SolveInfo, String>;
+    /// Memory the backend holds beyond the matrix, in bytes (factor or hierarchy).
+    fn memory(&self) -> usize;
+}
+
+/// The backend by name, for `pattern`.
+pub fn spd_solver(backend: SpdBackend, pattern: std::sync::Arc<Pattern>, tolerance: Tolerance) -> Result<Box<dyn SpdSolver>, String> {
+    Ok(match backend {
+        SpdBackend::Cholesky => Box::new(Cholesky::new(pattern)?),
+        SpdBackend::AmgCg => Box::new(AmgCg::new(pattern, tolerance)),
+    })
+}
+
+fn column(x: &[f64]) -> MatRef<'_, f64> {
+    MatRef::from_column_major_slice(x, x.len(), 1)
+}
+
+fn column_mut(x: &mut [f64]) -> MatMut<'_, f64> {
+    let n = x.len();
+    MatMut::from_column_major_slice_mut(x, n, 1)
+}
+
+pub struct Cholesky {
+    pattern: std::sync::Arc<Pattern>,
+    symbolic: SymbolicCholesky<usize>,
+    factor: Vec<f64>,
+    workspace: MemBuffer,
+    ready: bool,
+}
+
+impl Cholesky {
+    pub fn new(pattern: std::sync::Arc<Pattern>) -> Result<Cholesky, String> {
+        let symbolic = factorize_symbolic_cholesky(pattern.symbolic_cols().as_ref(), Side::Lower, Default::default(), Default::default())
+            .map_err(|e| format!("symbolic Cholesky: {e:?}"))?;
+        let scratch = StackReq::any_of(&[
+            symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        Ok(Cholesky { factor: vec![0.0; symbolic.len_val()], symbolic, pattern, workspace: MemBuffer::new(scratch), ready: false })
+    }
+}
+
+impl SpdSolver for Cholesky {
+    fn setup(&mut self, values: &[f64]) -> Result<(), String> {
+        self.ready = false;
+        let a = self.pattern.csc_of_symmetric(values);
+        self.symbolic
+            .factorize_numeric_llt(&mut self.factor, a, Side::Lower, Default::default(), Par::Seq, MemStack::new(&mut self.workspace), Default::default())
+            .map_err(|e| format!("the Cholesky factorization failed ({e:?}): the matrix is not positive definite"))?;
+        self.ready = true;
+        Ok(())
+    }
+
+    fn solve(&mut self, b: &[f64], x: &mut [f64]) -> Result<SolveInfo, String> {
+        assert!(self.ready, "setup before solve");
+        x.copy_from_slice(b);
+        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(Conj::No, column_mut(x), Par::Seq, MemStack::new(&mut self.workspace));
+        Ok(SolveInfo { iterations: 1, residual: 0.0 })
+    }
+
+    fn memory(&self) -> usize {
+        8 * self.factor.len()
+    }
+}
+
+pub struct AmgCg {
+    pattern: std::sync::Arc<Pattern>,
+    values: Vec<f64>,
+    work: Vec<f64>,
+    amg: Option<Amg>,
+    tolerance: Tolerance,
+    workspace: Option<MemBuffer>,
+}
+
+impl AmgCg {
+    pub fn new(pattern: std::sync::Arc<Pattern>, tolerance: Tolerance) -> AmgCg {
+        AmgCg { values: vec![0.0; pattern.nnz()], work: vec![0.0; pattern.n()], pattern, amg: None, tolerance, workspace: None }
+    }
+
+    pub fn hierarchy(&self) -> Option<&Amg> {
+        self.amg.as_ref()
+    }
+}
+
+impl SpdSolver for AmgCg {
+    fn setup(&mut self, values: &[f64]) -> Result<(), String> {
+        self.values.copy_from_slice(values);
+        let amg = Amg::new(self.pattern.csr(&self.values), &AmgParams::default())?;
+        let scratch = conjugate_gradient_scratch(&amg, self.pattern.csr(&self.values), 1, Par::Seq);
+        self.workspace = Some(MemBuffer::new(scratch));
+        self.amg = Some(amg);
+        Ok(())
+    }
+
+    fn solve(&mut self, b: &[f64], x: &mut [f64]) -> Result<SolveInfo, String> {
+        let amg = self.amg.as_ref().expect("setup before solve");
+        let norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let stop = threshold(&self.pattern, &self.values, b, x, &self.tolerance, &mut self.work);
+        let params = CgParams {
+            // Never Zero: faer 0.24's CG then skips copying b into its residual.
+            initial_guess: InitialGuessStatus::MaybeNonZero,
+            abs_tolerance: stop,
+            rel_tolerance: 0.0,
+            max_iters: self.tolerance.max_iterations,
+            ..Default::default()
+        };
+        let stack = MemStack::new(self.workspace.as_mut().unwrap());
+        match conjugate_gradient(column_mut(x), amg, self.pattern.csr(&self.values), column(b), params, |_| {}, Par::Seq, stack) {
+            Ok(info) => Ok(SolveInfo { iterations: info.iter_count, residual: if norm > 0.0 { info.abs_residual / norm } else { 0.0 } }),
+            Err(e) => Err(format!("the AMG-preconditioned CG did not converge: {e:?}")),
+        }
+    }
+
+    fn memory(&self) -> usize {
+        self.amg.as_ref().map_or(0, |a| (a.operator_complexity() * self.pattern.nnz() as f64 * 16.0) as usize)
+    }
+}
+
+/// The inverse diagonal as a faer preconditioner.
+#[derive(Debug, Clone)]
+pub struct Jacobi {
+    inverse_diagonal: Vec<f64>,
+}
+
+impl LinOp<f64> for Jacobi {
+    fn apply_scratch(&self, _: usize, _: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+    fn nrows(&self) -> usize {
+        self.inverse_diagonal.len()
+    }
+    fn ncols(&self) -> usize {
+        self.inverse_diagonal.len()
+    }
+    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _: Par, _: &mut MemStack) {
+        for j in 0..rhs.ncols() {
+            for i in 0..rhs.nrows() {
+                out[(i, j)] = self.inverse_diagonal[i] * rhs[(i, j)];
+            }
+        }
+    }
+    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
+        self.apply(out, rhs, par, stack)
+    }
+}
+
+impl Precond<f64> for Jacobi {
+    fn apply_in_place_scratch(&self, _: usize, _: Par) -> StackReq {
+        StackReq::EMPTY
+    }
+    fn apply_in_place(&self, mut rhs: MatMut<'_, f64>, _: Par, _: &mut MemStack) {
+        for j in 0..rhs.ncols() {
+            for i in 0..rhs.nrows() {
+                rhs[(i, j)] *= self.inverse_diagonal[i];
+            }
+        }
+    }
+    fn conj_apply_in_place(&self, rhs: MatMut<'_, f64>, par: Par, stack: &mut MemStack) {
+        self.apply_in_place(rhs, par, stack)
+    }
+}
+
+/// BiCGSTAB with the Jacobi preconditioner on the right.
+pub struct JacobiBicgstab {
+    pattern: std::sync::Arc<Pattern>,
+    work: Vec<f64>,
+    jacobi: Jacobi,
+    tolerance: Tolerance,
+    workspace: MemBuffer,
+}
+
+impl JacobiBicgstab {
+    pub fn new(pattern: std::sync::Arc<Pattern>, tolerance: Tolerance) -> JacobiBicgstab {
+        let jacobi = Jacobi { inverse_diagonal: vec![1.0; pattern.n()] };
+        let values = vec![0.0; pattern.nnz()];
+        let scratch = bicgstab_scratch(faer::matrix_free::IdentityPrecond { dim: pattern.n() }, &jacobi, pattern.csr(&values), 1, Par::Seq);
+        JacobiBicgstab { work: vec![0.0; pattern.n()], pattern, jacobi, tolerance, workspace: MemBuffer::new(scratch) }
+    }
+
+    /// Solve A X = B for the columns of B (column-major, n × columns); X holds the initial
+    /// guess on entry. The iterations returned are summed over the columns.
+    pub fn solve(&mut self, values: &[f64], b: &[f64], x: &mut [f64]) -> Result<SolveInfo, String> {
+        let n = self.pattern.n();
+        for i in 0..n {
+            let d = values[self.pattern.diagonal_slot(i)];
+            if !(d.abs() > 0.0) {
+                return Err(format!("the diagonal of row {i} is {d}: the Jacobi preconditioner needs it nonzero"));
+            }
+            self.jacobi.inverse_diagonal[i] = 1.0 / d;
+        }
+        // Column by column: faer's block BiCGSTAB breaks down when the columns are nearly
+        // dependent (a flow along one axis leaves the other two components' right-hand sides
+        // near zero). The floor is relative to the norm of all columns together.
+        let norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let mut total = SolveInfo::default();
+        for (bj, xj) in b.chunks(n).zip(x.chunks_mut(n)) {
+            let params = BicgParams {
+                initial_guess: InitialGuessStatus::MaybeNonZero,
+                abs_tolerance: threshold(&self.pattern, values, bj, xj, &self.tolerance, &mut self.work).max(FLOOR * norm),
+                rel_tolerance: 0.0,
+                max_iters: self.tolerance.max_iterations,
+                ..Default::default()
+            };
+            match bicgstab(column_mut(xj), faer::matrix_free::IdentityPrecond { dim: n }, &self.jacobi, self.pattern.csr(values), column(bj), params, |_| {}, Par::Seq, MemStack::new(&mut self.workspace)) {
+                Ok(info) => {
+                    total.iterations += info.iter_count;
+                    total.residual = total.residual.max(if norm > 0.0 { info.abs_residual / norm } else { 0.0 });
+                }
+                Err(e) => return Err(format!("BiCGSTAB did not converge: {e:?}")),
+            }
+        }
+        Ok(total)
+    }
+}
