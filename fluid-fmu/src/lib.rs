@@ -5,7 +5,9 @@
 pub mod fmu;
 pub mod fmu_3d;
 pub mod inlet_profile;
+pub mod kernel_3d;
 pub mod one_d;
+pub mod projection;
 pub mod three_d;
 
 /// The fluid components, for packaging.

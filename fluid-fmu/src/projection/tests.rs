@@ -1,0 +1,223 @@
+use super::*;
+use crate::inlet_profile::{InletProfile, Profile};
+use crate::three_d::womersley::Womersley;
+use mesh::tube::{Centreline, TubeMesh, TubeSpec};
+use std::f64::consts::PI;
+
+const MU: f64 = 0.04;
+const RHO: f64 = 1.06;
+
+fn params() -> NsParams {
+    NsParams { rho: RHO, mu: MU, backflow: 0.2, transient_tau: false }
+}
+
+fn radius_of(m: &TubeMesh, i: usize) -> f64 {
+    let c = m.nodes[m.centre_node(i / m.per_slice())];
+    let p = m.nodes[i];
+    ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()
+}
+
+/// A straight tube, the wall at rest and the inlet a Dirichlet profile, the outlet at p = 0.
+fn flow_driven(m: &TubeMesh, inlet: &InletProfile, backend: SpdBackend, params: NsParams) -> Projection {
+    let mut dirichlet = m.wall_nodes.clone();
+    dirichlet.extend(&inlet.nodes);
+    Projection::new(params, backend, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet, traction: vec![m.outlet.clone()], ..Default::default() }).unwrap()
+}
+
+/// Steady Poiseuille flow, the exact parabola at the inlet's nodes (as the monolithic
+/// kernel's test): relative errors of the pressure gradient between L/4 and 3L/4, of the
+/// centreline velocity at mid-length, and of the mid-section's flow, against 8μQ/(πR⁴),
+/// 2Q/(πR²) and Q, with Q the flow the inlet's nodal profile carries. The section is a
+/// polygon, so the closed form itself is off by O((2π/around)²).
+fn poiseuille(spec: &TubeSpec, backend: SpdBackend) -> (f64, f64, f64) {
+    let r = spec.radius;
+    let m = TubeMesh::sweep(&Centreline::straight(2.0), spec).unwrap();
+    let inner = m.per_slice() - spec.around;
+    let mut dirichlet = m.wall_nodes.clone();
+    dirichlet.extend(0..inner);
+    let given: Vec<Point> = dirichlet.iter().map(|&i| if i < inner { let rr = radius_of(&m, i) / r; [0.0, 0.0, 2.0 * (1.0 - rr * rr)] } else { [0.0; 3] }).collect();
+    let mut ns = Projection::new(params(), backend, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet, traction: vec![m.outlet.clone()], ..Default::default() }).unwrap();
+    // The incremental scheme reaches the steady state geometrically: at Δt = 0.1 the
+    // pressure changes by 1e-9 per step after 200 steps (16x4x16).
+    for _ in 0..120 {
+        ns.step(0.1, &given, &given, &[0.0]).unwrap();
+    }
+    let q = -ns.flux(&m.inlet);
+    let (ka, kb, mid) = (spec.along / 4, 3 * spec.along / 4, spec.along / 2);
+    let gradient = (ns.mean_pressure(&m.section(ka)) - ns.mean_pressure(&m.section(kb))) / (m.slices[kb].s - m.slices[ka].s);
+    let (g, c) = (8.0 * MU * q / (PI * r.powi(4)), 2.0 * q / (PI * r * r));
+    let centre = ns.state.u[m.centre_node(mid)][2];
+    let flow = ns.flux(&m.section(mid));
+    ((gradient - g) / g, (centre - c) / c, (flow - q) / q)
+}
+
+#[test]
+fn poiseuille_gradient_centreline_and_mass_on_refined_meshes() {
+    let levels: Vec<(f64, f64, f64)> = [(16, 4, 8), (32, 8, 16), (64, 16, 32)]
+        .iter()
+        .map(|&(around, rings, along)| {
+            let e = poiseuille(&TubeSpec { radius: 0.5, around, rings, along }, SpdBackend::AmgCg);
+            eprintln!("projection Poiseuille {around}x{rings}x{along}: gradient {:+.3e}, centreline {:+.3e}, mid-section flow {:+.3e}", e.0, e.1, e.2);
+            e
+        })
+        .collect();
+    // Measured: gradient +4.84e-3, centreline +5.26e-3 (of which about +1.6e-3 is the
+    // 64-gon's area deficit in the closed form), flow +5e-8 on the finest mesh.
+    let fine = levels[2];
+    assert!(fine.0.abs() < 6e-3 && fine.1.abs() < 6e-3 && fine.2.abs() < 1e-5, "{fine:?}");
+    let order = (levels[1].1 / levels[2].1).abs().log2();
+    eprintln!("centreline error order {order:.2}");
+    assert!(order > 1.5, "{order}");
+}
+
+#[test]
+fn the_cholesky_and_multigrid_backends_agree() {
+    let spec = TubeSpec { radius: 0.5, around: 12, rings: 3, along: 8 };
+    let a = poiseuille(&spec, SpdBackend::Cholesky);
+    let b = poiseuille(&spec, SpdBackend::AmgCg);
+    eprintln!("Cholesky {a:?}, AMG-CG {b:?}");
+    assert!((a.0 - b.0).abs() < 1e-8 && (a.1 - b.1).abs() < 1e-8 && (a.2 - b.2).abs() < 1e-8);
+}
+
+#[test]
+fn a_fluid_at_rest_in_a_bend_pushes_the_wall_with_the_pressure_times_the_end_areas() {
+    let spec = TubeSpec { radius: 0.5, around: 12, rings: 2, along: 12 };
+    let m = TubeMesh::sweep(&Centreline::arc(2.0, PI / 2.0, 48), &spec).unwrap();
+    let p0 = 1.0e4;
+    let mut ns = Projection::new(params(), SpdBackend::AmgCg, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet: m.wall_nodes.clone(), traction: vec![m.inlet.clone(), m.outlet.clone()], ..Default::default() }).unwrap();
+    ns.state.p.iter_mut().for_each(|p| *p = p0);
+    let given = vec![[0.0; 3]; m.wall_nodes.len()];
+    for _ in 0..2 {
+        ns.step(1e-3, &given, &given, &[p0, p0]).unwrap();
+    }
+    let total: Point = [0, 1, 2].map(|c| -ns.state.reaction.iter().map(|r| r[c]).sum::<f64>());
+    let a = 0.5 * 12.0 * 0.25 * (2.0 * PI / 12.0).sin();
+    let (t_in, t_out) = (m.slices[0].tangent, m.slices[spec.along].tangent);
+    let expected: Point = [0, 1, 2].map(|c| p0 * a * (t_in[c] - t_out[c]));
+    let error = (0..3).map(|c| (total[c] - expected[c]).abs()).fold(0.0, f64::max) / (p0 * a);
+    eprintln!("projection, bend at rest: wall force {total:?}, expected {expected:?}, relative error {error:.2e}");
+    assert!(error < 1e-8, "{error}");
+    assert!(ns.state.u.iter().flatten().all(|v| v.abs() < 1e-8));
+}
+
+#[test]
+fn the_outflow_equals_the_inflow_through_a_moving_wall() {
+    // The wall moves outward with a prescribed normal speed, the inlet carries Q: the flow out
+    // of the outlet is Q minus the wall's swept-volume rate, to the solvers' tolerance.
+    let spec = TubeSpec { radius: 0.5, around: 12, rings: 3, along: 10 };
+    let m = TubeMesh::sweep(&Centreline::straight(2.0), &spec).unwrap();
+    let inlet = InletProfile::new(&m, Profile::Parabolic);
+    let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, NsParams { rho: 1.0, mu: 0.03, ..params() });
+    let nw = m.wall_nodes.len();
+    let mut given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
+    let q = 2.0;
+    inlet.velocities(q, 0.0, &mut given[nw..]);
+    for (d, &i) in m.wall_nodes.iter().enumerate() {
+        let p = m.nodes[i];
+        let z = p[2];
+        let speed = 0.3 * (PI * z / 2.0).sin();
+        let r = (p[0] * p[0] + p[1] * p[1]).sqrt();
+        given[d] = [speed * p[0] / r, speed * p[1] / r, 0.0];
+    }
+    let swept: f64 = m.wall.iter().map(|t| {
+        let mean: Point = [0, 1, 2].map(|c| t.iter().map(|&i| given[m.wall_nodes.iter().position(|&w| w == i).unwrap()][c]).sum::<f64>() / 3.0);
+        dot(mean, area_vector(t.map(|i| m.nodes[i])))
+    }).sum();
+    let explicit = vec![[0.0; 3]; given.len()];
+    for _ in 0..3 {
+        ns.step(1e-3, &explicit, &given, &[0.0]).unwrap();
+    }
+    let out = ns.traction_flux(0);
+    eprintln!("inflow {q}, wall {swept:.6e}, outflow {out:.12e}: balance {:.2e}", out - (q - swept));
+    assert!((out - (q - swept)).abs() < 1e-9 * q);
+}
+
+#[test]
+fn a_repeated_step_reuses_the_velocity_step_and_matches_a_fresh_one() {
+    let spec = TubeSpec { radius: 0.5, around: 12, rings: 3, along: 8 };
+    let m = TubeMesh::sweep(&Centreline::straight(2.0), &spec).unwrap();
+    let inlet = InletProfile::new(&m, Profile::Parabolic);
+    let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, params());
+    let nw = m.wall_nodes.len();
+    let mut given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
+    inlet.velocities(1.0, 0.0, &mut given[nw..]);
+    ns.step(1e-3, &given, &given, &[0.0]).unwrap();
+    let saved = ns.state.clone();
+    let mut moved = given.clone();
+    moved[3] = [0.1, 0.0, 0.0];
+    ns.step(1e-3, &given, &moved, &[0.0]).unwrap();
+    assert!(!ns.times.reused);
+    ns.state = saved.clone();
+    ns.step(1e-3, &given, &given, &[0.0]).unwrap();
+    assert!(ns.times.reused, "same state and explicit inputs: only the pressure step");
+    let repeated = ns.state.clone();
+    let mut fresh = flow_driven(&m, &inlet, SpdBackend::AmgCg, params());
+    fresh.step(1e-3, &given, &given, &[0.0]).unwrap();
+    fresh.step(1e-3, &given, &given, &[0.0]).unwrap();
+    let diff = repeated.p.iter().zip(&fresh.state.p).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let scale = fresh.state.p.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    eprintln!("repeated step against a fresh one: pressure differs by {diff:.2e} of {scale:.3e}");
+    assert!(diff < 1e-8 * scale);
+}
+
+/// Womersley flow with Womersley's profile at the inlet: L2 errors over the last period of
+/// the mid-section flow, the centreline velocity and the pressure gradient.
+fn womersley(spec: &TubeSpec, steps_per_period: usize, periods: usize, mean: f64) -> (f64, f64, f64) {
+    let length = 1.0;
+    let m = TubeMesh::sweep(&Centreline::straight(length), spec).unwrap();
+    let r = spec.radius;
+    let alpha = 5.0;
+    let omega = alpha * alpha * MU / (RHO * r * r);
+    let w = Womersley::new(r, omega, RHO, MU);
+    let steady = Womersley::new(r, 1e-9, RHO, MU);
+    let q_hat = num_complex::Complex64::new(0.0, -2.0);
+    let inlet = InletProfile::new(&m, Profile::Womersley { omega, mean, rho: RHO, mu: MU });
+    let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, NsParams { backflow: 0.0, ..params() });
+    let period = 2.0 * PI / omega;
+    let dt = period / steps_per_period as f64;
+    let at = |t: f64| q_hat * num_complex::Complex64::from_polar(1.0, omega * t);
+    for i in 0..m.nodes.len() {
+        let rr = radius_of(&m, i).min(r);
+        let ps = mean * steady.unit_profile(rr).re;
+        ns.state.u[i] = [0.0, 0.0, (at(0.0) * w.unit_profile(rr)).re + ps];
+        ns.state.u_old[i] = [0.0, 0.0, (at(-dt) * w.unit_profile(rr)).re + ps];
+    }
+    // The exact pressure at t = 0: p = −G(t) (z − L).
+    let g0 = (at(0.0) * w.unit_gradient()).re + mean * 8.0 * MU / (PI * r.powi(4));
+    let g_old = (at(-dt) * w.unit_gradient()).re + mean * 8.0 * MU / (PI * r.powi(4));
+    for (i, p) in m.nodes.iter().enumerate() {
+        ns.state.p[i] = g0 * (length - p[2]);
+        ns.state.p_old[i] = g_old * (length - p[2]);
+    }
+    ns.state.dt_old = Some(dt);
+    let nw = m.wall_nodes.len();
+    let mut given = vec![[0.0; 3]; nw + inlet.nodes.len()];
+    let (mid, ka, kb) = (spec.along / 2, spec.along / 4, 3 * spec.along / 4);
+    let mut e = [0.0; 6];
+    for n in 1..=steps_per_period * periods {
+        let t = n as f64 * dt;
+        let (q, q_rate) = (mean + at(t).re, (num_complex::Complex64::new(0.0, omega) * at(t)).re);
+        inlet.velocities(q, q_rate, &mut given[nw..]);
+        ns.step(dt, &given, &given, &[0.0]).unwrap();
+        if n <= steps_per_period * (periods - 1) {
+            continue;
+        }
+        let flow = ns.flux(&m.section(mid));
+        let centre = ns.state.u[m.centre_node(mid)][2];
+        let gradient = (ns.mean_pressure(&m.section(ka)) - ns.mean_pressure(&m.section(kb))) / (m.slices[kb].s - m.slices[ka].s);
+        let (f, c, g) = (at(t).re + mean, (at(t) * w.unit_profile(0.0)).re + mean * steady.unit_profile(0.0).re, (at(t) * w.unit_gradient()).re + mean * 8.0 * MU / (PI * r.powi(4)));
+        for (k, (x, y)) in [(flow, f), (centre, c), (gradient, g)].into_iter().enumerate() {
+            e[2 * k] += (x - y).powi(2);
+            e[2 * k + 1] += y * y;
+        }
+    }
+    ((e[0] / e[1]).sqrt(), (e[2] / e[3]).sqrt(), (e[4] / e[5]).sqrt())
+}
+
+#[test]
+fn womersley_flow_within_one_and_a_half_percent() {
+    let spec = TubeSpec { radius: 0.5, around: 48, rings: 16, along: 8 };
+    let (flow, centre, gradient) = womersley(&spec, 40, 2, 2.0);
+    eprintln!("projection Womersley α = 5, Q = 2 + 2 sin ωt, 48x16x8, 40 steps per period: L2 errors flow {flow:.3e}, centreline {centre:.3e}, pressure gradient {gradient:.3e}");
+    assert!(flow < 0.015 && centre < 0.015 && gradient < 0.015, "{flow} {centre} {gradient}");
+}

@@ -1,0 +1,125 @@
+//! Step 1: the velocity's advection–diffusion matrix (one scalar matrix for the three
+//! components) and right-hand sides, with pⁿ explicit. Rows of Dirichlet nodes go to the
+//! reaction store; the matrix gets identity rows there.
+
+use super::{Projection, STRIDE};
+use crate::three_d::element::{dot, ElementState, StepCoefficients};
+use crate::three_d::Point;
+
+impl Projection {
+    pub(super) fn assemble_velocity(&mut self, dt: f64, a0: f64, explicit: &[Point], pressures: &[f64]) {
+        let n = self.nodes.len();
+        self.velocity_values.fill(0.0);
+        self.velocity_rhs.fill(0.0);
+        self.reaction_values.fill(0.0);
+        for r in &mut self.reaction_rhs {
+            *r = [0.0; 3];
+        }
+        let rho = self.params.rho;
+        // SUPG's τ always holds the transient term: its residual (inertia, convection, ∇pⁿ)
+        // is consistent, so τ ∝ Δt costs no order in time.
+        let c = StepCoefficients { rho, mu: self.params.mu, dt, a0, transient_tau: true };
+        for (e, t) in self.tets.iter().enumerate() {
+            let tet = &self.geometry[e];
+            let es = ElementState::new(tet, t.map(|i| self.convection[i]), &c);
+            let hist = t.map(|i| self.history[i]);
+            let sum_hist: Point = [0, 1, 2].map(|k| hist.iter().map(|h| h[k]).sum());
+            let grad_p: Point = [0, 1, 2].map(|k| (0..4).map(|b| self.state.p[t[b]] * tet.grad[b][k]).sum());
+            let v4 = tet.volume / 4.0;
+            for a in 0..4 {
+                let ia = t[a];
+                let d = self.dirichlet_index[ia];
+                // ρ(h, φ_a) + τ(ρh, ū·∇φ_a): the history; the pressure pⁿ goes with the
+                // pair terms below.
+                let mut momentum = [0.0; 3];
+                for b in 0..4 {
+                    let mass = tet.volume / 20.0 * if a == b { 2.0 } else { 1.0 };
+                    for k in 0..3 {
+                        momentum[k] += rho * mass * hist[b][k];
+                    }
+                }
+                for k in 0..3 {
+                    momentum[k] += es.tau * rho * v4 * es.streamline[a] * sum_hist[k];
+                }
+                if d == u32::MAX {
+                    for k in 0..3 {
+                        // (∂_k pⁿ, φ_a) + τ(∂_k pⁿ, ū·∇φ_a), moved to the right. The gradient
+                        // form leaves μ∂ũ/∂n = 0 on traction boundaries, whose pressure the
+                        // projection imposes: a jump of the boundary pressure then enters
+                        // through the pressure step as a potential flow, not as an impulse on
+                        // the boundary's layer of cells (which, at the wall, made the inlet
+                        // corner ring with 10× the flow's speed).
+                        let pressure = -(v4 + es.tau * tet.volume * es.streamline[a]) * grad_p[k];
+                        self.velocity_rhs[k * n + ia] += momentum[k] + pressure;
+                    }
+                    for b in 0..4 {
+                        let pair = es.pair(tet, &c, a, b);
+                        self.velocity_values[self.slots[e][4 * a + b] as usize] += pair.k;
+                    }
+                } else {
+                    let d = d as usize;
+                    for k in 0..3 {
+                        self.reaction_rhs[d][k] += momentum[k];
+                    }
+                    let row = self.pattern.row_start(ia);
+                    for b in 0..4 {
+                        let pair = es.pair(tet, &c, a, b);
+                        let at = self.reaction_start[d] + STRIDE * (self.slots[e][4 * a + b] as usize - row);
+                        self.reaction_values[at] += pair.k;
+                        for k in 0..3 {
+                            self.reaction_values[at + 1 + k] += pair.g[k];
+                        }
+                        self.reaction_values[at + 4] += tet.volume / 20.0 * if a == b { 2.0 } else { 1.0 };
+                    }
+                }
+            }
+        }
+        self.assemble_velocity_tractions(rho, pressures);
+        // Dirichlet rows: identity, the start-of-step velocity on the right.
+        for (d, &i) in self.dirichlet.iter().enumerate() {
+            let own = self.pattern.diagonal_slot(i);
+            let start = self.pattern.row_start(i);
+            self.velocity_values[start..start + self.pattern.row(i).len()].fill(0.0);
+            self.velocity_values[own] = 1.0;
+            for k in 0..3 {
+                self.velocity_rhs[k * n + i] = explicit[d][k];
+            }
+        }
+    }
+
+    /// Traction boundaries: the load −P ∫ φ_a n in the Dirichlet rows' reactions (their
+    /// residual is the full momentum equation's, with −(p, ∇·φ_a)), and backflow
+    /// stabilization −βρ ∫ (u*·n)₋ φ_b φ_a where the convecting flow enters.
+    fn assemble_velocity_tractions(&mut self, rho: f64, pressures: &[f64]) {
+        let beta = self.params.backflow;
+        for (b, boundary) in self.traction.iter().enumerate() {
+            for (t, av) in boundary.triangles.iter().zip(&boundary.area_vectors) {
+                for &i in t {
+                    let load: Point = av.map(|x| -pressures[b] * x / 3.0);
+                    let d = self.dirichlet_index[i];
+                    if d != u32::MAX {
+                        (0..3).for_each(|k| self.reaction_rhs[d as usize][k] += load[k]);
+                    }
+                }
+                if beta == 0.0 || !boundary.backflow {
+                    continue;
+                }
+                let mean: Point = [0, 1, 2].map(|k| t.iter().map(|&i| self.convection[i][k]).sum::<f64>() / 3.0);
+                let inflow = dot(mean, *av).min(0.0); // (u*·n)₋ times the area
+                if inflow == 0.0 {
+                    continue;
+                }
+                for &ia in t {
+                    for &ib in t {
+                        let term = -beta * rho * inflow / 12.0 * if ia == ib { 2.0 } else { 1.0 };
+                        let slot = self.pattern.slot(ia, ib);
+                        match self.dirichlet_index[ia] {
+                            u32::MAX => self.velocity_values[slot] += term,
+                            d => self.reaction_values[self.reaction_start[d as usize] + STRIDE * (slot - self.pattern.row_start(ia))] += term,
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
