@@ -16,7 +16,10 @@ use mesh::tube::TubeMesh;
 use mesh::vtu::{self, Cells, Field, Snapshots};
 
 use crate::inlet_profile::{InletProfile, Profile};
+use crate::kernel_3d::Kernel3d;
+use crate::projection::Projection;
 use crate::three_d::{Boundaries, NavierStokes, NsParams, NsState, Point};
+use linalg::solve::SpdBackend;
 
 /// What the inlet takes: a flow (Dirichlet, with a profile) or a mean pressure (traction).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
@@ -76,6 +79,8 @@ pub struct Vars {
     mu: RealVar,
     backflow: RealVar,
     transient_tau: IntegerVar,
+    scheme: IntegerVar,
+    pressure_solver: IntegerVar,
     profile: IntegerVar,
     womersley_frequency: RealVar,
     womersley_mean: RealVar,
@@ -94,11 +99,15 @@ pub struct Fluid3dState {
 
 pub struct Fluid3dFmu {
     mesh: TubeMesh,
-    ns: NavierStokes,
+    ns: Kernel3d,
     /// The inlet's profile when it takes a flow.
     inlet: Option<InletProfile>,
-    /// Velocities given on the Dirichlet nodes: the wall nodes, then the inlet's others.
+    /// Velocities given on the Dirichlet nodes at the end of the step: the wall nodes, then
+    /// the inlet's others.
     given: Vec<Point>,
+    /// The same at the start of the step for the wall nodes (the projection's velocity step
+    /// is explicit in the wall), at the end for the inlet's.
+    explicit: Vec<Point>,
     /// Mean pressures on the traction boundaries: the outlet, a pressure inlet, the ports.
     pressures: Vec<f64>,
     /// Traction boundary of the first port.
@@ -116,7 +125,7 @@ impl Fluid3dFmu {
     fn write_all_outputs(&self, v: &Vars, io: &mut Io) {
         let force = io.slice_mut(v.wall_force);
         for (k, d) in self.wall_dirichlet.iter().enumerate() {
-            let r = d.map_or([0.0; 3], |d| self.ns.state.reaction[d]);
+            let r = d.map_or([0.0; 3], |d| self.ns.state().reaction[d]);
             for c in 0..3 {
                 force[3 * k + c] = -r[c];
             }
@@ -134,7 +143,7 @@ impl Fluid3dFmu {
             let section = &self.probe_sections[k];
             io.set(v.probe_pressure[k], self.ns.mean_pressure(section));
             io.set(v.probe_flow[k], self.ns.flux(section));
-            let u = self.ns.state.u[self.mesh.centre_node(slice)];
+            let u = self.ns.state().u[self.mesh.centre_node(slice)];
             let t = self.mesh.slices[slice].tangent;
             io.set(v.probe_velocity[k], u[0] * t[0] + u[1] * t[1] + u[2] * t[2]);
         }
@@ -142,18 +151,19 @@ impl Fluid3dFmu {
 
     fn snapshot(&self, k: u64) -> Result<(), ModelError> {
         let n = self.mesh.nodes.len();
-        let velocity: Vec<f64> = self.ns.state.u.iter().flatten().copied().collect();
+        let state = self.ns.state();
+        let velocity: Vec<f64> = state.u.iter().flatten().copied().collect();
         let mut force = vec![0.0; 3 * n];
         for (&i, d) in self.mesh.wall_nodes.iter().zip(&self.wall_dirichlet) {
             if let Some(d) = d {
                 for c in 0..3 {
-                    force[3 * i + c] = -self.ns.state.reaction[*d][c];
+                    force[3 * i + c] = -state.reaction[*d][c];
                 }
             }
         }
         let fields = [
             Field { name: "velocity", components: 3, values: &velocity },
-            Field { name: "pressure", components: 1, values: &self.ns.state.p },
+            Field { name: "pressure", components: 1, values: &state.p },
             Field { name: "wall_force", components: 3, values: &force },
         ];
         let path = self.snapshots.path("fluid-3d", k);
@@ -242,7 +252,9 @@ impl Model for Fluid3dFmu {
             rho: t.parameter("rho", "g/cm3", 1.06, Range::POSITIVE, "Blood density"),
             mu: t.parameter("mu", "P", 0.04, Range::POSITIVE, "Blood viscosity"),
             backflow: t.parameter("backflow", "", 0.2, Range::closed(0.0, 1.0), "Backflow stabilization coefficient beta at the outlet"),
-            transient_tau: t.integer_parameter("transient_tau", 0, 0, 1, "1: the stabilization parameter tau holds the 2 rho/dt term (first order in time; for pressure waves at small steps)"),
+            transient_tau: t.integer_parameter("transient_tau", 0, 0, 1, "Monolithic scheme only. 1: the stabilization parameter tau holds the 2 rho/dt term (first order in time; for pressure waves at small steps)"),
+            scheme: t.integer_parameter("scheme", 0, 0, 1, "0: projection (incremental pressure correction, O(n) solves, semi-implicit in the wall); 1: stabilized monolithic (one sparse LU per step, small meshes only)"),
+            pressure_solver: t.integer_parameter("pressure_solver", 0, 0, 1, "Projection scheme: 0 = conjugate gradient with algebraic multigrid, 1 = sparse Cholesky factored once"),
             profile: t.integer_parameter("inlet_profile", 1, 0, 2, "Inlet profile: 0 flat, 1 parabolic, 2 Womersley"),
             womersley_frequency: t.parameter("womersley_frequency", "1/s", 1.0, Range::POSITIVE, "Frequency of the flow's harmonic (inlet_profile = 2)"),
             womersley_mean: t.parameter("womersley_mean", "cm3/s", 0.0, Range::ANY, "Mean of the inlet flow (inlet_profile = 2)"),
@@ -286,12 +298,20 @@ impl Model for Fluid3dFmu {
         for triangles in &ports.triangles {
             boundaries.traction.push(triangles.iter().map(|&t| mesh.wall[t]).collect());
         }
-        let mut ns = NavierStokes::new(NsParams { rho, mu, backflow: io.get(v.backflow), transient_tau: io.integer(v.transient_tau) == 1 }, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?;
+        let params = NsParams { rho, mu, backflow: io.get(v.backflow), transient_tau: io.integer(v.transient_tau) == 1 };
+        let mut ns = match io.integer(v.scheme) {
+            0 => {
+                let backend = if io.integer(v.pressure_solver) == 1 { SpdBackend::Cholesky } else { SpdBackend::AmgCg };
+                Kernel3d::Projection(Box::new(Projection::new(params, backend, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?))
+            }
+            _ => Kernel3d::Monolithic(Box::new(NavierStokes::new(params, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?)),
+        };
         // At rest under a uniform pressure p the consistent force on a Dirichlet node is
         // p ∫ φ n over its Dirichlet faces (the traction faces' load cancels the rest): the
         // initial reactions, so that the wall's first step starts in equilibrium with it.
         let p = io.get(v.initial_pressure);
-        ns.state.p.iter_mut().for_each(|x| *x = p);
+        ns.state_mut().p.iter_mut().for_each(|x| *x = p);
+        ns.state_mut().p_old.iter_mut().for_each(|x| *x = p);
         let walls_and_inlet = mesh.wall.iter().zip(&ports.in_port).filter(|(_, &port)| !port).map(|(t, _)| t).chain(if inlet.is_some() { mesh.inlet.iter() } else { [].iter() });
         let mut position = vec![usize::MAX; mesh.nodes.len()];
         ns.dirichlet_nodes().iter().enumerate().for_each(|(d, &i)| position[i] = d);
@@ -299,7 +319,7 @@ impl Model for Fluid3dFmu {
             let av = crate::three_d::element::area_vector(t.map(|i| mesh.nodes[i]));
             for &i in t {
                 if position[i] != usize::MAX {
-                    (0..3).for_each(|c| ns.state.reaction[position[i]][c] -= p * av[c] / 3.0);
+                    (0..3).for_each(|c| ns.state_mut().reaction[position[i]][c] -= p * av[c] / 3.0);
                 }
             }
         }
@@ -310,7 +330,7 @@ impl Model for Fluid3dFmu {
             let per_slice = mesh.per_slice();
             for (k, slice) in mesh.slices.iter().enumerate() {
                 for (&i, &speed) in inlet.nodes.iter().zip(&speeds) {
-                    ns.state.u[k * per_slice + i] = slice.tangent.map(|d| d * speed);
+                    ns.state_mut().u[k * per_slice + i] = slice.tangent.map(|d| d * speed);
                 }
             }
         }
@@ -319,11 +339,13 @@ impl Model for Fluid3dFmu {
         let snapshots = Snapshots::new(io.get(v.snapshot_interval), &io.string(v.output_dir))
             .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot create the snapshot folder: {e}") })?;
         let given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
+        let explicit = given.clone();
         let pressures = vec![p; first_port + v.ports.len()];
         let fmu = Fluid3dFmu {
             ns,
             inlet,
             given,
+            explicit,
             pressures,
             first_port,
             wall_dirichlet,
@@ -348,6 +370,7 @@ impl Model for Fluid3dFmu {
         for (k, d) in self.wall_dirichlet.iter().enumerate() {
             if let Some(d) = *d {
                 self.given[d] = [0, 1, 2].map(|c| io.input_at(v.wall_velocity.at(3 * k + c), h));
+                self.explicit[d] = [0, 1, 2].map(|c| io.input_at(v.wall_velocity.at(3 * k + c), 0.0));
             }
         }
         let n = self.walls;
@@ -360,7 +383,8 @@ impl Model for Fluid3dFmu {
             (InletVars::Pressure { pressure, .. }, None) => self.pressures[1] = io.input_at(pressure, h),
             _ => unreachable!("the inlet's variables and profile are made together"),
         }
-        self.ns.step(h, &self.given, &self.pressures).map_err(|e| ModelError::Numerical(format!("3D fluid at t = {}: {e}", step.tc + h)))?;
+        self.explicit[n..].copy_from_slice(&self.given[n..]);
+        self.ns.step(h, &self.explicit, &self.given, &self.pressures).map_err(|e| ModelError::Numerical(format!("3D fluid at t = {}: {e}", step.tc + h)))?;
         self.write_all_outputs(v, io);
         if let Some(k) = self.snapshots.due(step.tc + h) {
             self.snapshot(k)?;
@@ -369,11 +393,11 @@ impl Model for Fluid3dFmu {
     }
 
     fn save(&self) -> Fluid3dState {
-        Fluid3dState { ns: self.ns.state.clone(), snapshots: self.snapshots.written }
+        Fluid3dState { ns: self.ns.state().clone(), snapshots: self.snapshots.written }
     }
 
     fn restore(&mut self, s: &Fluid3dState) {
-        self.ns.state.clone_from(&s.ns);
+        self.ns.state_mut().clone_from(&s.ns);
         self.snapshots.written = s.snapshots;
     }
 
