@@ -32,10 +32,14 @@ enum Task {
     /// Create or update the Python virtual environment (.venv) the Python tests use.
     Venv,
     /// Benchmarks: the master against a Python master loop over fmpy (docs/master.md); with
-    /// --fsi-3d instead the 3D tube's time per step by component, mesh and scheme (docs/fsi-3d.md).
+    /// --fsi-3d instead the 3D tube's time per step by component, mesh and scheme (docs/fsi-3d.md);
+    /// --fsi-scaling the coupled 3D tube's step time and memory from 5k to 110k fluid nodes
+    /// (docs/fluid-3d.md).
     Bench {
         #[arg(long)]
         fsi_3d: bool,
+        #[arg(long)]
+        fsi_scaling: bool,
     },
     /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
     Stability,
@@ -80,12 +84,15 @@ fn main() -> Result<()> {
             let py = test::venv()?;
             run(Command::new(py).arg("tests/python/stability_map.py").env("FSI_MASTER", target_dir().join("release/master")))
         }
-        Task::Bench { fsi_3d } => {
+        Task::Bench { fsi_3d, fsi_scaling } => {
             package::package_all()?;
             run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
             let py = test::venv()?;
             if fsi_3d {
                 return run(Command::new(&py).arg("tests/python/bench_fsi_3d.py"));
+            }
+            if fsi_scaling {
+                return run(Command::new(&py).arg("tests/python/bench_fsi_scaling.py"));
             }
             let master = target_dir().join("release/master");
             run(Command::new(&py).arg("tests/python/bench_master_overhead.py").env("FSI_MASTER", &master))?;
