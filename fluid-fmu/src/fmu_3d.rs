@@ -253,7 +253,7 @@ impl Model for Fluid3dFmu {
             mu: t.parameter("mu", "P", 0.04, Range::POSITIVE, "Blood viscosity"),
             backflow: t.parameter("backflow", "", 0.2, Range::closed(0.0, 1.0), "Backflow stabilization coefficient beta at the outlet"),
             transient_tau: t.integer_parameter("transient_tau", 0, 0, 1, "Monolithic scheme only. 1: the stabilization parameter tau holds the 2 rho/dt term (first order in time; for pressure waves at small steps)"),
-            scheme: t.integer_parameter("scheme", 1, 0, 1, "0: projection (incremental pressure correction, O(n) solves, semi-implicit in the wall; the FSI tube scenes use it); 1: stabilized monolithic (one sparse LU per step, small meshes only; the default until the projection's oscillation at flow-driven steps of 1e-2 s is fixed)"),
+            scheme: t.integer_parameter("scheme", 0, 0, 1, "0: projection (incremental pressure correction, O(n) solves, semi-implicit in the wall); 1: stabilized monolithic (one sparse LU per step, small meshes only)"),
             pressure_solver: t.integer_parameter("pressure_solver", 0, 0, 1, "Projection scheme: 0 = conjugate gradient with algebraic multigrid, 1 = sparse Cholesky factored once"),
             profile: t.integer_parameter("inlet_profile", 1, 0, 2, "Inlet profile: 0 flat, 1 parabolic, 2 Womersley"),
             womersley_frequency: t.parameter("womersley_frequency", "1/s", 1.0, Range::POSITIVE, "Frequency of the flow's harmonic (inlet_profile = 2)"),
@@ -311,7 +311,6 @@ impl Model for Fluid3dFmu {
         // initial reactions, so that the wall's first step starts in equilibrium with it.
         let p = io.get(v.initial_pressure);
         ns.state_mut().p.iter_mut().for_each(|x| *x = p);
-        ns.state_mut().p_old.iter_mut().for_each(|x| *x = p);
         let walls_and_inlet = mesh.wall.iter().zip(&ports.in_port).filter(|(_, &port)| !port).map(|(t, _)| t).chain(if inlet.is_some() { mesh.inlet.iter() } else { [].iter() });
         let mut position = vec![usize::MAX; mesh.nodes.len()];
         ns.dirichlet_nodes().iter().enumerate().for_each(|(d, &i)| position[i] = d);

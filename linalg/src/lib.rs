@@ -7,5 +7,6 @@
 //! would implement the same traits.
 
 pub mod amg;
+pub mod krylov;
 pub mod pattern;
 pub mod solve;

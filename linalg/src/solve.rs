@@ -81,6 +81,9 @@ pub trait SpdSolver: Send {
     fn setup(&mut self, values: &[f64]) -> Result<(), String>;
     /// Solve A x = b. On entry x is the initial guess (iterative backends start from it).
     fn solve(&mut self, b: &[f64], x: &mut [f64]) -> Result<SolveInfo, String>;
+    /// z ≈ A⁻¹ r with the set-up matrix, as a preconditioner (`krylov::pcg`): one
+    /// multigrid V-cycle, or the exact solve.
+    fn precondition(&mut self, r: &[f64], z: &mut [f64]);
     /// Memory the backend holds beyond the matrix, in bytes (factor or hierarchy).
     fn memory(&self) -> usize;
 }
@@ -140,6 +143,11 @@ impl SpdSolver for Cholesky {
         Ok(SolveInfo { iterations: 1, residual: 0.0 })
     }
 
+    fn precondition(&mut self, r: &[f64], z: &mut [f64]) {
+        // Exact, so infallible once set up.
+        let _ = self.solve(r, z);
+    }
+
     fn memory(&self) -> usize {
         8 * self.factor.len()
     }
@@ -191,6 +199,10 @@ impl SpdSolver for AmgCg {
             Ok(info) => Ok(SolveInfo { iterations: info.iter_count, residual: if norm > 0.0 { info.abs_residual / norm } else { 0.0 } }),
             Err(e) => Err(format!("the AMG-preconditioned CG did not converge: {e:?}")),
         }
+    }
+
+    fn precondition(&mut self, r: &[f64], z: &mut [f64]) {
+        self.amg.as_ref().expect("setup before solve").apply(r, z);
     }
 
     fn memory(&self) -> usize {

@@ -8,17 +8,17 @@
 //!    components share one scalar matrix, solved by BiCGSTAB with a Jacobi preconditioner
 //!    (mass-dominated at the small steps of blood flow). The wall's Dirichlet velocity here is
 //!    its value at the start of the step (`explicit`).
-//! 2. **Pressure** (projection): γ (∇(pⁿ⁺¹ − pⁿ), ∇q) + Σ_K τ_K (∇pⁿ⁺¹ − ξ*, ∇q)_K
+//! 2. **Pressure** (projection): γ (∇(pⁿ⁺¹ − pⁿ), ∇q) + Σ_K τ_K (∇pⁿ⁺¹ − ξ, ∇q)_K
 //!    = (ũ, ∇q) − ∫_∂D g·n q, with γ = Δt/(a0 ρ), g the Dirichlet velocity at the end of the
 //!    step (`given`), and p given on the traction boundaries. The τ term is a pressure
 //!    stabilization for the equal-order pair (P1–P1 is not inf–sup stable, and the
 //!    incremental scheme alone loses its stabilization as Δt → 0; τ holds the 2ρ/Δt term, so
-//!    at blood-flow steps it is of the size of γ, as in the non-incremental scheme); it is
-//!    consistent because ξ*, the τ-weighted lumped projection of ∇p extrapolated from the last
-//!    two steps, cancels the smooth part of ∇p (linear pressures exactly), and explicit so
-//!    that the matrix stays constant. The matrix depends
-//!    only on Δt and the mesh: it is set up once per step length, and its SPD solve is the
-//!    seam's (`linalg::solve`: AMG-preconditioned CG by default, or a sparse Cholesky).
+//!    at blood-flow steps it is of the size of γ). It is consistent: ξ, the τ-weighted lumped
+//!    projection of ∇pⁿ⁺¹, cancels the smooth part of ∇p (a linear pressure exactly). It is
+//!    implicit (`pressure.rs` says why), so the operator is applied matrix-free; it depends
+//!    only on Δt and the mesh, and CG solves it, preconditioned by the seam's solver
+//!    (`linalg::solve`: a multigrid V-cycle by default, or a sparse Cholesky) set up once per
+//!    step length.
 //!    The end-of-step velocity is ũ − γ ∇(pⁿ⁺¹ − pⁿ) (lumped), g on the Dirichlet nodes.
 //!
 //! This is the semi-implicit coupling of Fernández, Gerbeau and Grandmont (2007): only step 2
@@ -125,6 +125,18 @@ pub struct Projection {
     pressure_base: Vec<f64>,
     pressure_rhs: Vec<f64>,
     pressure_reduced_rhs: Vec<f64>,
+    /// The traction pressures on their nodes, 0 elsewhere.
+    pressure_given: Vec<f64>,
+    /// Σ_K τ_K V_K/4 per node: the weights of the projected pressure gradient.
+    projection_weight: Vec<f64>,
+    pressure_scratch: std::cell::RefCell<(Vec<f64>, Vec<Point>)>,
+    pressure_work: linalg::krylov::PcgWork,
+    pressure_tolerance: Tolerance,
+    /// τ_K V_K ∇φ_a per tet and local node (the stabilization's element vectors).
+    stabilization: Vec<[Point; 4]>,
+    /// A_FD p_D for the traction pressures `lift_pressures` (empty: to be computed).
+    lift: Vec<f64>,
+    lift_pressures: Vec<f64>,
     pressure_new: Vec<f64>,
     gradient: Vec<Point>,
     cached: Option<StepKey>,
@@ -248,9 +260,17 @@ impl Projection {
             pressure_base: vec![0.0; n],
             pressure_rhs: vec![0.0; n],
             pressure_reduced_rhs: vec![0.0; n],
+            pressure_given: vec![0.0; n],
+            projection_weight: vec![0.0; n],
+            pressure_scratch: std::cell::RefCell::new((vec![0.0; n], vec![[0.0; 3]; n])),
+            pressure_work: linalg::krylov::PcgWork::new(n),
+            pressure_tolerance: tolerance,
+            stabilization: vec![[[0.0; 3]; 4]; tets.len()],
+            lift: vec![0.0; n],
+            lift_pressures: Vec::new(),
             pressure_new: vec![0.0; n],
             gradient: vec![[0.0; 3]; n],
-            state: NsState { u: vec![[0.0; 3]; n], u_old: vec![[0.0; 3]; n], p: vec![0.0; n], p_old: vec![0.0; n], flows: vec![0.0; traction.len()], dt_old: None, reaction: vec![[0.0; 3]; nd] },
+            state: NsState { u: vec![[0.0; 3]; n], u_old: vec![[0.0; 3]; n], p: vec![0.0; n], flows: vec![0.0; traction.len()], dt_old: None, reaction: vec![[0.0; 3]; nd] },
             nodes,
             tets,
             geometry,
@@ -281,11 +301,7 @@ impl Projection {
         if let Some(k) = pressures.iter().position(|p| !p.is_finite()) {
             return Err(format!("the pressure of traction boundary {k} is not finite ({})", pressures[k]));
         }
-        // A state from before p_old and flows were kept (or set by hand) starts them afresh.
-        let n = self.nodes.len();
-        if self.state.p_old.len() != n {
-            self.state.p_old.clone_from(&self.state.p);
-        }
+        // A state from before flows were kept (or set by hand) starts them afresh.
         self.state.flows.resize(self.traction.len(), 0.0);
         let (a0, a1, a2, w) = match self.state.dt_old {
             Some(old) => {
@@ -334,7 +350,7 @@ impl Projection {
             if let Some(k) = self.tilde.iter().position(|v| !v.is_finite()) {
                 return Err(format!("the velocity step is not finite at node {} (component {})", k % n, k / n));
             }
-            self.pressure_step_base(w);
+            self.pressure_step_base();
             self.pressure_new.copy_from_slice(&self.state.p);
             // Kept without allocating after the first step.
             match &mut self.cached {
@@ -348,7 +364,8 @@ impl Projection {
             }
         }
         let start = std::time::Instant::now();
-        let pressure_iterations = match self.solve_pressure(given, pressures) {
+        let tolerance = self.pressure_tolerance;
+        let pressure_iterations = match self.solve_pressure(given, pressures, &tolerance) {
             Ok(k) => k,
             Err(e) => {
                 // A retry must not start from a failed solve's iterate.
@@ -391,7 +408,6 @@ impl Projection {
                 d => given[d as usize],
             };
         }
-        std::mem::swap(&mut s.p, &mut s.p_old);
         s.p.copy_from_slice(&self.pressure_new);
         s.dt_old = Some(dt);
         // The momentum residual with ũ in the viscous and convective terms, pⁿ⁺¹ in the

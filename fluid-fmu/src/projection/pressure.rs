@@ -1,30 +1,119 @@
-//! Step 2: the pressure equation, its constant matrix, the right-hand side's parts, the solve
-//! and the flow through each traction boundary.
+//! Step 2: the pressure equation. Its operator is
+//! A p = (γ + τ) L p − Gᵀ W⁻¹ G p: L the P1 Laplacian (τ_K-weighted in its τ part), G p the
+//! τ-weighted nodal sums of ∇p, W the nodal sums of τ_K V_K/4. The τ part is
+//! Σ_K τ_K (∇p − ξ, ∇q)_K with ξ = W⁻¹ G p the lumped projection of ∇p: the orthogonal-
+//! subscale stabilization, implicit (lagging ξ made the pressure trail the flow; extrapolating
+//! it made a flow-driven start oscillate and grow at Δt = 0.01 s). A is symmetric positive
+//! definite and wider than the pattern (Gᵀ W⁻¹ G couples neighbours' neighbours): it is
+//! applied matrix-free and solved by CG preconditioned with the seam's solver set up on
+//! (γ + τ) L, which bounds it within a factor 1 + τ/γ.
+
+use std::cell::RefCell;
+
+use linalg::krylov::{pcg, Operator};
+use linalg::pattern::Pattern;
+use linalg::solve::Tolerance;
 
 use super::Projection;
 use crate::three_d::element::dot;
 use crate::three_d::Point;
 
+/// The pressure operator over all nodes or, with `fixed`, with the nodes where p is given
+/// as identity rows, left out of the other rows.
+struct PressureOperator<'a> {
+    pattern: &'a Pattern,
+    laplacian: &'a [f64],
+    tets: &'a [[usize; 4]],
+    /// τ_K V_K ∇φ_a per tet and local node.
+    stabilization: &'a [[Point; 4]],
+    weight: &'a [f64],
+    fixed: Option<&'a [u32]>,
+    scratch: &'a RefCell<(Vec<f64>, Vec<Point>)>,
+}
+
+impl Operator for PressureOperator<'_> {
+    fn apply(&self, input: &[f64], y: &mut [f64]) {
+        let mut scratch = self.scratch.borrow_mut();
+        let (masked, xi) = &mut *scratch;
+        let x = match self.fixed {
+            Some(fixed) => {
+                for (i, m) in masked.iter_mut().enumerate() {
+                    *m = if fixed[i] == u32::MAX { input[i] } else { 0.0 };
+                }
+                &masked[..]
+            }
+            None => input,
+        };
+        self.pattern.multiply(self.laplacian, x, y);
+        for v in xi.iter_mut() {
+            *v = [0.0; 3];
+        }
+        for (t, s) in self.tets.iter().zip(self.stabilization) {
+            // (τ_K V_K/4) ∇p_K onto each of the tet's nodes.
+            let g: Point = [0, 1, 2].map(|c| 0.25 * (s[0][c] * x[t[0]] + s[1][c] * x[t[1]] + s[2][c] * x[t[2]] + s[3][c] * x[t[3]]));
+            for &i in t {
+                for c in 0..3 {
+                    xi[i][c] += g[c];
+                }
+            }
+        }
+        for (v, &w) in xi.iter_mut().zip(self.weight) {
+            for c in v.iter_mut() {
+                *c /= w;
+            }
+        }
+        for (t, s) in self.tets.iter().zip(self.stabilization) {
+            let mean: Point = [0, 1, 2].map(|c| 0.25 * (xi[t[0]][c] + xi[t[1]][c] + xi[t[2]][c] + xi[t[3]][c]));
+            for a in 0..4 {
+                y[t[a]] -= dot(mean, s[a]);
+            }
+        }
+        if let Some(fixed) = self.fixed {
+            for (i, &k) in fixed.iter().enumerate() {
+                if k != u32::MAX {
+                    y[i] = input[i];
+                }
+            }
+        }
+    }
+}
+
 impl Projection {
-    /// The pressure matrix for step length dt and BDF weight a0, and the solver's set-up.
+    fn pressure_operator(&self, fixed: bool) -> PressureOperator<'_> {
+        PressureOperator {
+            pattern: &self.pattern,
+            laplacian: &self.pressure_full,
+            tets: &self.tets,
+            stabilization: &self.stabilization,
+            weight: &self.projection_weight,
+            fixed: fixed.then_some(&self.pressure_boundary[..]),
+            scratch: &self.pressure_scratch,
+        }
+    }
+
+    /// The pressure operator's parts for step length dt and BDF weight a0, and the
+    /// preconditioner's set-up.
     pub(super) fn setup_pressure(&mut self, dt: f64, a0: f64) -> Result<(), String> {
         let (rho, mu) = (self.params.rho, self.params.mu);
         self.gamma = dt / (a0 * rho);
         self.pressure_full.fill(0.0);
-        for (e, tet) in self.geometry.iter().enumerate() {
+        self.projection_weight.fill(0.0);
+        for (e, (t, tet)) in self.tets.iter().zip(&self.geometry).enumerate() {
             let h = tet.size;
-            // Tezduyar's τ without the convective part, which would make the matrix change
+            // Tezduyar's τ without the convective part, which would make the operator change
             // with the flow.
             self.tau[e] = ((2.0 * rho / dt).powi(2) + (12.0 * mu / (h * h)).powi(2)).powf(-0.5);
             let weight = (self.gamma + self.tau[e]) * tet.volume;
+            self.stabilization[e] = tet.grad.map(|g| g.map(|x| self.tau[e] * tet.volume * x));
             for a in 0..4 {
+                self.projection_weight[t[a]] += self.tau[e] * tet.volume / 4.0;
                 for b in 0..4 {
                     self.pressure_full[self.slots[e][4 * a + b] as usize] += weight * dot(tet.grad[a], tet.grad[b]);
                 }
             }
         }
-        // The solved matrix: p is given on traction boundaries, so their rows and columns
-        // become identity (symmetric elimination; `solve_pressure` lifts the columns).
+        // The preconditioner's matrix: (γ + τ) L with the given pressures' rows and columns
+        // as identity.
         self.pressure_reduced.copy_from_slice(&self.pressure_full);
         for j in 0..self.nodes.len() {
             if self.pressure_boundary[j] == u32::MAX {
@@ -40,49 +129,19 @@ impl Projection {
             }
             self.pressure_reduced[self.pattern.diagonal_slot(j)] = 1.0;
         }
+        self.lift_pressures.clear();
         self.pressure_solver.setup(&self.pressure_reduced).map_err(|e| format!("pressure matrix ({}): {e}", self.backend.name()))
     }
 
-    /// The right-hand side's parts that step 1 fixes:
-    /// Σ_K V_K (γ ∇pⁿ + τ_K ξ̄ + ū)·∇φ_a, with ξ the τ-weighted lumped projection of ∇p*,
-    /// p* = (1 + ω) pⁿ − ω pⁿ⁻¹ extrapolated: lagging ξ by a whole step would add τ∇(pⁿ⁺¹ − pⁿ)
-    /// to the projection's γ∇(pⁿ⁺¹ − pⁿ) and make the pressure trail the flow (by 40% of
-    /// each step's change at small steps, where τ ≈ Δt/(2ρ)).
-    pub(super) fn pressure_step_base(&mut self, w: f64) {
+    /// The right-hand side's part that step 1 fixes: Σ_K V_K (γ ∇pⁿ + ū)·∇φ_a.
+    pub(super) fn pressure_step_base(&mut self) {
         let n = self.nodes.len();
-        let mut weight = std::mem::take(&mut self.pressure_rhs);
-        weight.fill(0.0);
-        for g in &mut self.gradient {
-            *g = [0.0; 3];
-        }
-        for (e, (t, tet)) in self.tets.iter().zip(&self.geometry).enumerate() {
-            let s = &self.state;
-            let grad_p: Point = [0, 1, 2].map(|c| (0..4).map(|b| ((1.0 + w) * s.p[t[b]] - w * s.p_old[t[b]]) * tet.grad[b][c]).sum());
-            let v = self.tau[e] * tet.volume / 4.0;
-            for &i in t {
-                weight[i] += v;
-                for c in 0..3 {
-                    self.gradient[i][c] += v * grad_p[c];
-                }
-            }
-        }
-        for i in 0..n {
-            for c in 0..3 {
-                self.gradient[i][c] /= weight[i];
-            }
-        }
-        self.pressure_rhs = weight;
         self.pressure_base.fill(0.0);
-        for (e, (t, tet)) in self.tets.iter().zip(&self.geometry).enumerate() {
+        for (t, tet) in self.tets.iter().zip(&self.geometry) {
             let mut field = [0.0; 3];
-            for &i in t {
-                for c in 0..3 {
-                    field[c] += self.tau[e] * self.gradient[i][c] / 4.0 + self.tilde[c * n + i] / 4.0;
-                }
-            }
             for b in 0..4 {
                 for c in 0..3 {
-                    field[c] += self.gamma * self.state.p[t[b]] * tet.grad[b][c];
+                    field[c] += self.gamma * self.state.p[t[b]] * tet.grad[b][c] + self.tilde[c * n + t[b]] / 4.0;
                 }
             }
             for a in 0..4 {
@@ -93,7 +152,7 @@ impl Projection {
 
     /// Solve for pⁿ⁺¹ with the end-of-step Dirichlet velocities `given` and traction
     /// pressures; then each traction boundary's flow. Returns the solver's iterations.
-    pub(super) fn solve_pressure(&mut self, given: &[Point], pressures: &[f64]) -> Result<usize, String> {
+    pub(super) fn solve_pressure(&mut self, given: &[Point], pressures: &[f64], tolerance: &Tolerance) -> Result<usize, String> {
         let n = self.nodes.len();
         self.pressure_rhs.copy_from_slice(&self.pressure_base);
         for (f, av) in &self.dirichlet_faces {
@@ -107,42 +166,47 @@ impl Projection {
                 self.pressure_rhs[i] -= dot([0, 1, 2].map(|c| sum[c] + g[a][c]), *av) / 12.0;
             }
         }
-        // Lift the given pressures out of the free rows.
-        self.pressure_reduced_rhs.copy_from_slice(&self.pressure_rhs);
-        for j in 0..n {
-            let k = self.pressure_boundary[j];
-            if k == u32::MAX {
-                continue;
+        // Lift the given pressures out of the free rows: b_F − A_FD p_D. A_FD p_D is kept
+        // while the pressures and the operator stay (a coupling subiteration's case).
+        if self.lift_pressures != pressures {
+            for j in 0..n {
+                let k = self.pressure_boundary[j];
+                self.pressure_given[j] = if k == u32::MAX { 0.0 } else { pressures[k as usize] };
             }
-            let pj = pressures[k as usize];
-            let start = self.pattern.row_start(j);
-            for (s, &i) in self.pattern.row(j).iter().enumerate() {
-                if self.pressure_boundary[i] == u32::MAX {
-                    self.pressure_reduced_rhs[i] -= self.pressure_full[start + s] * pj;
-                }
-            }
+            let mut lift = std::mem::take(&mut self.lift);
+            self.pressure_operator(false).apply(&self.pressure_given, &mut lift);
+            self.lift = lift;
+            self.lift_pressures.clear();
+            self.lift_pressures.extend_from_slice(pressures);
         }
         for j in 0..n {
-            let k = self.pressure_boundary[j];
-            if k != u32::MAX {
-                self.pressure_reduced_rhs[j] = pressures[k as usize];
-                self.pressure_new[j] = pressures[k as usize];
+            if self.pressure_boundary[j] == u32::MAX {
+                self.pressure_reduced_rhs[j] = self.pressure_rhs[j] - self.lift[j];
+            } else {
+                self.pressure_reduced_rhs[j] = self.pressure_given[j];
+                self.pressure_new[j] = self.pressure_given[j];
             }
         }
-        let info = self.pressure_solver.solve(&self.pressure_reduced_rhs, &mut self.pressure_new).map_err(|e| format!("pressure step: {e}"))?;
+        let op = PressureOperator {
+            pattern: &self.pattern,
+            laplacian: &self.pressure_full,
+            tets: &self.tets,
+            stabilization: &self.stabilization,
+            weight: &self.projection_weight,
+            fixed: Some(&self.pressure_boundary),
+            scratch: &self.pressure_scratch,
+        };
+        let info = pcg(&op, self.pressure_solver.as_mut(), &self.pressure_reduced_rhs, &mut self.pressure_new, tolerance, &mut self.pressure_work).map_err(|e| format!("pressure step ({}): {e}", self.backend.name()))?;
         if let Some(i) = self.pressure_new.iter().position(|v| !v.is_finite()) {
             return Err(format!("the pressure is not finite at node {i}"));
         }
         // Flow out through each traction boundary: the residual of its nodes' equations.
+        let mut applied = std::mem::take(&mut self.pressure_reduced_rhs);
+        self.pressure_operator(false).apply(&self.pressure_new, &mut applied);
         for (k, b) in self.traction.iter().enumerate() {
-            let mut flow = 0.0;
-            for &i in &b.nodes {
-                let start = self.pattern.row_start(i);
-                let ap: f64 = self.pattern.row(i).iter().enumerate().map(|(s, &j)| self.pressure_full[start + s] * self.pressure_new[j]).sum();
-                flow += self.pressure_rhs[i] - ap;
-            }
-            self.state.flows[k] = flow;
+            self.state.flows[k] = b.nodes.iter().map(|&i| self.pressure_rhs[i] - applied[i]).sum();
         }
+        self.pressure_reduced_rhs = applied;
         Ok(info.iterations)
     }
 }

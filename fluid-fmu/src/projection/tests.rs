@@ -184,10 +184,8 @@ fn womersley(spec: &TubeSpec, steps_per_period: usize, periods: usize, mean: f64
     }
     // The exact pressure at t = 0: p = −G(t) (z − L).
     let g0 = (at(0.0) * w.unit_gradient()).re + mean * 8.0 * MU / (PI * r.powi(4));
-    let g_old = (at(-dt) * w.unit_gradient()).re + mean * 8.0 * MU / (PI * r.powi(4));
     for (i, p) in m.nodes.iter().enumerate() {
         ns.state.p[i] = g0 * (length - p[2]);
-        ns.state.p_old[i] = g_old * (length - p[2]);
     }
     ns.state.dt_old = Some(dt);
     let nw = m.wall_nodes.len();
@@ -220,4 +218,32 @@ fn womersley_flow_within_one_and_a_half_percent() {
     let (flow, centre, gradient) = womersley(&spec, 40, 2, 2.0);
     eprintln!("projection Womersley α = 5, Q = 2 + 2 sin ωt, 48x16x8, 40 steps per period: L2 errors flow {flow:.3e}, centreline {centre:.3e}, pressure gradient {gradient:.3e}");
     assert!(flow < 0.015 && centre < 0.015 && gradient < 0.015, "{flow} {centre} {gradient}");
+}
+
+#[test]
+fn a_flow_started_at_large_steps_settles_to_poiseuille() {
+    // Q = 1.5 imposed from rest with Δt = 0.01 s (the womersley scene's mesh), the outlet at
+    // 100 dyn/cm²: with the stabilization's ξ extrapolated instead of implicit, the inlet
+    // pressure oscillated with a period of six steps and grew (232, 260, 118, −41, …, 315
+    // after 30 steps). Measured now: settled to 102.3 by step 20, a drop within 6% of
+    // Poiseuille's 8μLQ/(πR⁴) = 2.44 on this coarse section, drifting by 0.08 over the last ten
+    // steps as the boundary layer develops.
+    let spec = TubeSpec { radius: 0.5, around: 24, rings: 8, along: 8 };
+    let m = TubeMesh::sweep(&Centreline::straight(1.0), &spec).unwrap();
+    let inlet = InletProfile::new(&m, Profile::Parabolic);
+    let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, params());
+    let nw = m.wall_nodes.len();
+    let mut given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
+    inlet.velocities(1.5, 0.0, &mut given[nw..]);
+    let mut drop = Vec::new();
+    for _ in 0..30 {
+        ns.step(0.01, &given, &given, &[100.0]).unwrap();
+        drop.push(ns.mean_pressure(&m.inlet) - 100.0);
+    }
+    let last = &drop[20..];
+    let spread = last.iter().fold(f64::MIN, |a, &b| a.max(b)) - last.iter().fold(f64::MAX, |a, &b| a.min(b));
+    let poiseuille = 8.0 * MU * 1.5 / (PI * 0.5f64.powi(4));
+    eprintln!("flow-driven start: inlet pressure drop {:.3} at the end (Poiseuille {poiseuille:.3}), spread over the last 10 steps {spread:.2e}", drop[29]);
+    assert!(spread < 0.05 * poiseuille, "{drop:?}");
+    assert!((drop[29] / poiseuille - 1.0).abs() < 0.1, "{drop:?}");
 }

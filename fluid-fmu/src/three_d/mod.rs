@@ -69,10 +69,6 @@ pub struct NsState {
     pub u: Vec<Point>,
     pub u_old: Vec<Point>,
     pub p: Vec<f64>,
-    /// The pressure of the step before (the projection scheme extrapolates its stabilization
-    /// from it; the monolithic scheme keeps it empty).
-    #[serde(default)]
-    pub p_old: Vec<f64>,
     /// The flow out through each traction boundary at the last step, where the scheme computes
     /// it from more than the fields (the projection scheme; the monolithic one keeps it
     /// empty).
@@ -191,7 +187,7 @@ impl NavierStokes {
             reaction_rhs: vec![[0.0; 3]; nd],
             convection: vec![[0.0; 3]; n],
             history: vec![[0.0; 3]; n],
-            state: NsState { u: vec![[0.0; 3]; n], u_old: vec![[0.0; 3]; n], p: vec![0.0; n], p_old: Vec::new(), flows: Vec::new(), dt_old: None, reaction: vec![[0.0; 3]; nd] },
+            state: NsState { u: vec![[0.0; 3]; n], u_old: vec![[0.0; 3]; n], p: vec![0.0; n], flows: Vec::new(), dt_old: None, reaction: vec![[0.0; 3]; nd] },
             nodes,
             tets,
             geometry,
