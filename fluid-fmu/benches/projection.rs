@@ -8,8 +8,10 @@
 //!
 //! Run: cargo bench -p fluid-fmu --bench projection [-- --quick]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicIsize, AtomicUsize, Ordering};
+mod common;
+
+use common::{bandwidth, Counting, ALLOCATIONS, LIVE};
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use fluid_fmu::projection::Projection;
@@ -17,46 +19,12 @@ use fluid_fmu::three_d::{Boundaries, NavierStokes, NsParams, Point};
 use linalg::solve::SpdBackend;
 use mesh::tube::{Centreline, TubeMesh, TubeSpec};
 
-struct Counting;
-static LIVE: AtomicIsize = AtomicIsize::new(0);
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        LIVE.fetch_add(l.size() as isize, Ordering::Relaxed);
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        LIVE.fetch_sub(l.size() as isize, Ordering::Relaxed);
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
-        LIVE.fetch_add(new as isize - l.size() as isize, Ordering::Relaxed);
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        System.realloc(p, l, new)
-    }
-}
-
 #[global_allocator]
 static A: Counting = Counting;
 
 const P_IN: f64 = 1.3332e4;
 const DT: f64 = 1e-4;
 
-fn bandwidth() -> f64 {
-    let n = 32 << 20;
-    let src = vec![1.0f64; n];
-    let mut dst = vec![0.0f64; n];
-    let mut best = f64::MAX;
-    for _ in 0..5 {
-        let t = Instant::now();
-        dst.copy_from_slice(&src);
-        best = best.min(t.elapsed().as_secs_f64());
-        std::hint::black_box(&mut dst);
-    }
-    (2 * 8 * n) as f64 / best
-}
 
 /// The process's peak resident set (VmHWM), bytes.
 fn peak_rss() -> f64 {

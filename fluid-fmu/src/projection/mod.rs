@@ -46,7 +46,7 @@ use std::sync::Arc;
 use linalg::pattern::Pattern;
 use linalg::solve::{spd_solver, JacobiBicgstab, SpdBackend, SpdSolver, Tolerance};
 
-use crate::three_d::element::{area_vector, dot, Tet};
+use crate::three_d::element::{area_vector, checked_geometry, dirichlet_positions, dot, flux_through, mean_over, Tet};
 use crate::three_d::{Boundaries, NsParams, NsState, Point};
 
 /// Timings and counters of the last step, for benchmarks and tests.
@@ -183,19 +183,10 @@ impl Projection {
         if boundaries.traction.iter().all(|t| t.is_empty()) {
             return Err("the 3D fluid needs at least one traction (pressure) boundary, or its pressure is undetermined".into());
         }
-        let geometry: Vec<Tet> = tets.iter().map(|t| Tet::new(t.map(|i| nodes[i]))).collect();
-        if let Some(k) = geometry.iter().position(|g| !(g.volume > 0.0)) {
-            return Err(format!("tetrahedron {k} is inverted or flat (volume {:e})", geometry[k].volume));
-        }
+        let geometry = checked_geometry(&nodes, &tets)?;
         let pattern = Arc::new(Pattern::from_elements(n, &tets));
         let slots = tets.iter().map(|t| std::array::from_fn(|ab| pattern.slot(t[ab / 4], t[ab % 4]) as u32)).collect();
-        let mut dirichlet_index = vec![u32::MAX; n];
-        for (d, &i) in boundaries.dirichlet.iter().enumerate() {
-            if dirichlet_index[i] != u32::MAX {
-                return Err(format!("node {i} is given twice as a Dirichlet node"));
-            }
-            dirichlet_index[i] = d as u32;
-        }
+        let dirichlet_index = dirichlet_positions(n, &boundaries.dirichlet)?;
         let mut reaction_start = Vec::with_capacity(boundaries.dirichlet.len() + 1);
         reaction_start.push(0);
         for &i in &boundaries.dirichlet {
@@ -431,13 +422,7 @@ impl Projection {
 
     /// ∫ u·n over triangles (outward by their orientation), from the nodal velocity.
     pub fn flux(&self, triangles: &[[usize; 3]]) -> f64 {
-        triangles
-            .iter()
-            .map(|t| {
-                let mean: Point = [0, 1, 2].map(|c| t.iter().map(|&i| self.state.u[i][c]).sum::<f64>() / 3.0);
-                dot(mean, area_vector(t.map(|i| self.nodes[i])))
-            })
-            .sum()
+        flux_through(&self.nodes, &self.state.u, triangles)
     }
 
     /// Flow out through traction boundary k: the pressure equation's residual at its nodes
@@ -448,14 +433,7 @@ impl Projection {
 
     /// Area-weighted mean pressure over triangles.
     pub fn mean_pressure(&self, triangles: &[[usize; 3]]) -> f64 {
-        let (mut sum, mut area) = (0.0, 0.0);
-        for t in triangles {
-            let av = area_vector(t.map(|i| self.nodes[i]));
-            let a = dot(av, av).sqrt();
-            sum += a * t.iter().map(|&i| self.state.p[i]).sum::<f64>() / 3.0;
-            area += a;
-        }
-        sum / area
+        mean_over(&self.nodes, &self.state.p, triangles)
     }
 
     pub fn dirichlet_nodes(&self) -> &[usize] {

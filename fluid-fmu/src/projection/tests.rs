@@ -4,18 +4,7 @@ use crate::three_d::womersley::Womersley;
 use mesh::tube::{Centreline, TubeMesh, TubeSpec};
 use std::f64::consts::PI;
 
-const MU: f64 = 0.04;
-const RHO: f64 = 1.06;
-
-fn params() -> NsParams {
-    NsParams { rho: RHO, mu: MU, backflow: 0.2, transient_tau: false }
-}
-
-fn radius_of(m: &TubeMesh, i: usize) -> f64 {
-    let c = m.nodes[m.centre_node(i / m.per_slice())];
-    let p = m.nodes[i];
-    ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()
-}
+use crate::three_d::test_support::{params, radius_of, MU, RHO};
 
 /// A straight tube, the wall at rest and the inlet a Dirichlet profile, the outlet at p = 0.
 fn flow_driven(m: &TubeMesh, inlet: &InletProfile, backend: SpdBackend, params: NsParams) -> Projection {

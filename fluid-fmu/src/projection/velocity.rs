@@ -3,7 +3,7 @@
 //! reaction store; the matrix gets identity rows there.
 
 use super::{Projection, STRIDE};
-use crate::three_d::element::{dot, ElementState, StepCoefficients};
+use crate::three_d::element::{dot, mass, ElementState, StepCoefficients};
 use crate::three_d::Point;
 
 impl Projection {
@@ -23,7 +23,6 @@ impl Projection {
             let tet = &self.geometry[e];
             let es = ElementState::new(tet, t.map(|i| self.convection[i]), &c);
             let hist = t.map(|i| self.history[i]);
-            let sum_hist: Point = [0, 1, 2].map(|k| hist.iter().map(|h| h[k]).sum());
             let grad_p: Point = [0, 1, 2].map(|k| (0..4).map(|b| self.state.p[t[b]] * tet.grad[b][k]).sum());
             let v4 = tet.volume / 4.0;
             for a in 0..4 {
@@ -31,16 +30,7 @@ impl Projection {
                 let d = self.dirichlet_index[ia];
                 // ρ(h, φ_a) + τ(ρh, ū·∇φ_a): the history; the pressure pⁿ goes with the
                 // pair terms below.
-                let mut momentum = [0.0; 3];
-                for b in 0..4 {
-                    let mass = tet.volume / 20.0 * if a == b { 2.0 } else { 1.0 };
-                    for k in 0..3 {
-                        momentum[k] += rho * mass * hist[b][k];
-                    }
-                }
-                for k in 0..3 {
-                    momentum[k] += es.tau * rho * v4 * es.streamline[a] * sum_hist[k];
-                }
+                let momentum = es.history_load(tet, rho, &hist, a);
                 if d == u32::MAX {
                     for k in 0..3 {
                         // (∂_k pⁿ, φ_a) + τ(∂_k pⁿ, ū·∇φ_a), moved to the right. The gradient
@@ -69,7 +59,7 @@ impl Projection {
                         for k in 0..3 {
                             self.reaction_values[at + 1 + k] += pair.g[k];
                         }
-                        self.reaction_values[at + 4] += tet.volume / 20.0 * if a == b { 2.0 } else { 1.0 };
+                        self.reaction_values[at + 4] += mass(tet, a, b);
                     }
                 }
             }

@@ -30,16 +30,7 @@ impl NavierStokes {
                 let d = self.dirichlet_index[ia];
                 // Right-hand side of node a: ρ(h, φ_a) + τρ(h, ū·∇φ_a) for momentum,
                 // τρ(h, ∇φ_a) for continuity.
-                let mut momentum = [0.0; 3];
-                for b in 0..4 {
-                    let mass = tet.volume / 20.0 * if a == b { 2.0 } else { 1.0 };
-                    for k in 0..3 {
-                        momentum[k] += rho * mass * hist[b][k];
-                    }
-                }
-                for k in 0..3 {
-                    momentum[k] += es.tau * rho * v4 * es.streamline[a] * sum_hist[k];
-                }
+                let momentum = es.history_load(tet, rho, &hist, a);
                 if d == u32::MAX {
                     for k in 0..3 {
                         self.rhs[dof(ia, k)] += momentum[k];

@@ -97,7 +97,7 @@ impl ElementState {
 
     pub fn pair(&self, tet: &Tet, c: &StepCoefficients, a: usize, b: usize) -> PairTerms {
         let (ga, gb, v) = (tet.grad[a], tet.grad[b], tet.volume);
-        let mass = v / 20.0 * if a == b { 2.0 } else { 1.0 };
+        let mass = mass(tet, a, b);
         let inertia = c.rho * c.a0 / c.dt;
         let tau = self.tau;
         let (sa, sb) = (self.streamline[a], self.streamline[b]);
@@ -106,4 +106,62 @@ impl ElementState {
         let d = [0, 1, 2].map(|i| v / 4.0 * gb[i] + tau * (inertia * v / 4.0 * ga[i] + c.rho * v * sb * ga[i]));
         PairTerms { k, g, d, s: tau * v * dot(ga, gb) }
     }
+}
+
+/// The consistent P1 mass of node pair (a, b) on a tet: V/20 (1 + δ_ab).
+pub fn mass(tet: &Tet, a: usize, b: usize) -> f64 {
+    tet.volume / 20.0 * if a == b { 2.0 } else { 1.0 }
+}
+
+impl ElementState {
+    /// The history's load on node a: ρ(h, φ_a) + τρ(h, ū·∇φ_a), with h the nodal history
+    /// (BDF terms of past velocities over Δt).
+    pub fn history_load(&self, tet: &Tet, rho: f64, hist: &[Point; 4], a: usize) -> Point {
+        let sum: Point = [0, 1, 2].map(|k| hist.iter().map(|h| h[k]).sum());
+        [0, 1, 2].map(|k| (0..4).map(|b| rho * mass(tet, a, b) * hist[b][k]).sum::<f64>() + self.tau * rho * tet.volume / 4.0 * self.streamline[a] * sum[k])
+    }
+}
+
+/// Each tet's geometry, refusing inverted or flat ones.
+pub fn checked_geometry(nodes: &[Point], tets: &[[usize; 4]]) -> Result<Vec<Tet>, String> {
+    let geometry: Vec<Tet> = tets.iter().map(|t| Tet::new(t.map(|i| nodes[i]))).collect();
+    match geometry.iter().position(|g| !(g.volume > 0.0)) {
+        Some(k) => Err(format!("tetrahedron {k} is inverted or flat (volume {:e})", geometry[k].volume)),
+        None => Ok(geometry),
+    }
+}
+
+/// Node → its position among the Dirichlet nodes, or u32::MAX; a node given twice is refused.
+pub fn dirichlet_positions(nodes: usize, dirichlet: &[usize]) -> Result<Vec<u32>, String> {
+    let mut index = vec![u32::MAX; nodes];
+    for (d, &i) in dirichlet.iter().enumerate() {
+        if index[i] != u32::MAX {
+            return Err(format!("node {i} is given twice as a Dirichlet node"));
+        }
+        index[i] = d as u32;
+    }
+    Ok(index)
+}
+
+/// Area-weighted mean of a nodal field over triangles.
+pub fn mean_over(nodes: &[Point], field: &[f64], triangles: &[[usize; 3]]) -> f64 {
+    let (mut sum, mut area) = (0.0, 0.0);
+    for t in triangles {
+        let av = area_vector(t.map(|i| nodes[i]));
+        let a = dot(av, av).sqrt();
+        sum += a * t.iter().map(|&i| field[i]).sum::<f64>() / 3.0;
+        area += a;
+    }
+    sum / area
+}
+
+/// ∫ u·n over triangles (outward by their orientation): a P1 velocity's exact flux.
+pub fn flux_through(nodes: &[Point], u: &[Point], triangles: &[[usize; 3]]) -> f64 {
+    triangles
+        .iter()
+        .map(|t| {
+            let mean: Point = [0, 1, 2].map(|c| t.iter().map(|&i| u[i][c]).sum::<f64>() / 3.0);
+            dot(mean, area_vector(t.map(|i| nodes[i])))
+        })
+        .sum()
 }

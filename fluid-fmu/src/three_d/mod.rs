@@ -132,10 +132,7 @@ impl NavierStokes {
         if boundaries.traction.iter().all(|t| t.is_empty()) {
             return Err("the 3D fluid needs at least one traction (pressure) boundary, or its pressure is undetermined".into());
         }
-        let geometry: Vec<Tet> = tets.iter().map(|t| Tet::new(t.map(|i| nodes[i]))).collect();
-        if let Some(k) = geometry.iter().position(|g| !(g.volume > 0.0)) {
-            return Err(format!("tetrahedron {k} is inverted or flat (volume {:e})", geometry[k].volume));
-        }
+        let geometry = element::checked_geometry(&nodes, &tets)?;
         let pattern = Pattern::new(n, &tets);
         let ranks = |row_major: bool| -> Vec<[u32; 16]> {
             tets.iter()
@@ -151,13 +148,7 @@ impl NavierStokes {
                 .collect()
         };
         let (rank_col, rank_row) = (ranks(false), ranks(true));
-        let mut dirichlet_index = vec![u32::MAX; n];
-        for (d, &i) in boundaries.dirichlet.iter().enumerate() {
-            if dirichlet_index[i] != u32::MAX {
-                return Err(format!("node {i} is given twice as a Dirichlet node"));
-            }
-            dirichlet_index[i] = d as u32;
-        }
+        let dirichlet_index = element::dirichlet_positions(n, &boundaries.dirichlet)?;
         let mut reaction_start = Vec::with_capacity(boundaries.dirichlet.len() + 1);
         reaction_start.push(0);
         for &i in &boundaries.dirichlet {
@@ -296,14 +287,7 @@ impl NavierStokes {
 
     /// Area-weighted mean pressure over triangles.
     pub fn mean_pressure(&self, triangles: &[[usize; 3]]) -> f64 {
-        let (mut sum, mut area) = (0.0, 0.0);
-        for t in triangles {
-            let av = area_vector(t.map(|i| self.nodes[i]));
-            let a = element::dot(av, av).sqrt();
-            sum += a * t.iter().map(|&i| self.state.p[i]).sum::<f64>() / 3.0;
-            area += a;
-        }
-        sum / area
+        element::mean_over(&self.nodes, &self.state.p, triangles)
     }
 
     pub fn dirichlet_nodes(&self) -> &[usize] {
@@ -311,5 +295,7 @@ impl NavierStokes {
     }
 }
 
+#[cfg(test)]
+pub(crate) mod test_support;
 #[cfg(test)]
 mod tests;

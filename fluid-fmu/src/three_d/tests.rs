@@ -4,23 +4,12 @@ use crate::inlet_profile::{InletProfile, Profile};
 use mesh::tube::{Centreline, TubeMesh, TubeSpec};
 use std::f64::consts::PI;
 
-const MU: f64 = 0.04;
-const RHO: f64 = 1.06;
+use super::test_support::{params, radius_of, MU, RHO};
+
 /// The Poiseuille velocity error (nodal RMS at mid-length, polygon section included) falls at
 /// orders 1.58 and 1.63 over three levels of refinement (measured); pinned in this band.
 const ORDER_LOW: f64 = 1.4;
 const ORDER_HIGH: f64 = 1.9;
-
-fn params() -> NsParams {
-    NsParams { rho: RHO, mu: MU, backflow: 0.2, transient_tau: false }
-}
-
-/// Radial distance of a node from its slice's centre.
-fn radius_of(m: &TubeMesh, i: usize) -> f64 {
-    let c = m.nodes[m.centre_node(i / m.per_slice())];
-    let p = m.nodes[i];
-    ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt()
-}
 
 /// Inlet nodes that are not wall nodes.
 fn inlet_interior(m: &TubeMesh) -> Vec<usize> {
