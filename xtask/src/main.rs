@@ -40,6 +40,9 @@ enum Task {
         fsi_3d: bool,
         #[arg(long)]
         fsi_scaling: bool,
+        /// The coupling's iterations as the wall's density falls (docs/fsi-3d.md).
+        #[arg(long)]
+        added_mass: bool,
     },
     /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
     Stability,
@@ -84,7 +87,7 @@ fn main() -> Result<()> {
             let py = test::venv()?;
             run(Command::new(py).arg("tests/python/stability_map.py").env("FSI_MASTER", target_dir().join("release/master")))
         }
-        Task::Bench { fsi_3d, fsi_scaling } => {
+        Task::Bench { fsi_3d, fsi_scaling, added_mass } => {
             package::package_all()?;
             run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
             let py = test::venv()?;
@@ -93,6 +96,9 @@ fn main() -> Result<()> {
             }
             if fsi_scaling {
                 return run(Command::new(&py).arg("tests/python/bench_fsi_scaling.py"));
+            }
+            if added_mass {
+                return run(Command::new(&py).arg("tests/python/bench_added_mass.py"));
             }
             let master = target_dir().join("release/master");
             run(Command::new(&py).arg("tests/python/bench_master_overhead.py").env("FSI_MASTER", &master))?;
