@@ -43,6 +43,9 @@ enum Task {
         /// The coupling's iterations as the wall's density falls (docs/fsi-3d.md).
         #[arg(long)]
         added_mass: bool,
+        /// The mesh study of the coupled 3D tube, 5k to 110k fluid nodes (docs/mesh-study.md).
+        #[arg(long)]
+        mesh_study: bool,
     },
     /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
     Stability,
@@ -87,7 +90,7 @@ fn main() -> Result<()> {
             let py = test::venv()?;
             run(Command::new(py).arg("tests/python/stability_map.py").env("FSI_MASTER", target_dir().join("release/master")))
         }
-        Task::Bench { fsi_3d, fsi_scaling, added_mass } => {
+        Task::Bench { fsi_3d, fsi_scaling, added_mass, mesh_study } => {
             package::package_all()?;
             run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
             let py = test::venv()?;
@@ -99,6 +102,9 @@ fn main() -> Result<()> {
             }
             if added_mass {
                 return run(Command::new(&py).arg("tests/python/bench_added_mass.py"));
+            }
+            if mesh_study {
+                return run(Command::new(&py).arg("tests/python/mesh_study.py"));
             }
             let master = target_dir().join("release/master");
             run(Command::new(&py).arg("tests/python/bench_master_overhead.py").env("FSI_MASTER", &master))?;
