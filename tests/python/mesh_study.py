@@ -96,8 +96,16 @@ def report(runs):
     h = [1.0 / run["r"] for run in runs[-3:]]
     lines += ["", "From the three finest meshes (h ∝ 1/r):", ""]
     for name, key in [("wave speed (cm/s)", "speed"), ("peak at 3L/4 (dyn/cm²)", "peak")]:
-        p, f = order([run[key] for run in runs[-3:]], h)
-        lines.append(f"- {name}: observed order {p:.2f}, Richardson-extrapolated {f:.2f} (finest {runs[-1][key]:.2f}, {runs[-1][key] / f - 1:+.2%})")
+        values = [run[key] for run in runs[-3:]]
+        p, f = order(values, h)
+        if math.isnan(p):
+            lines.append(
+                f"- {name}: no asymptotic range. The successive differences {values[0] - values[1]:+.3g} and "
+                f"{values[1] - values[2]:+.3g} do not fit C h^p with 0.05 < p < 8, so no order and no "
+                f"Richardson value (finest {values[2]:.2f})"
+            )
+        else:
+            lines.append(f"- {name}: observed order {p:.2f}, Richardson-extrapolated {f:.2f} (finest {values[2]:.2f}, {values[2] / f - 1:+.2%})")
     lines.append("")
     (DOCS / "mesh-study.md").write_text("\n".join(lines) + "\n")
     fig, ax = plt.subplots(figsize=(8, 4.5))
