@@ -3,7 +3,7 @@
 //! operator with a wider stencil than the pattern), preconditioned by an [`SpdSolver`] set
 //! up on a nearby matrix.
 
-use crate::solve::{SolveInfo, SpdSolver, Tolerance};
+use crate::solve::{SolveInfo, SpdSolver, Tolerance, FLOOR};
 
 /// y = A x for a symmetric positive definite A.
 pub trait Operator {
@@ -37,7 +37,7 @@ pub fn pcg(a: &dyn Operator, preconditioner: &mut dyn SpdSolver, b: &[f64], x: &
     }
     let r0 = dot(&w.r, &w.r).sqrt();
     let norm = dot(b, b).sqrt();
-    let stop = (tolerance.relative * r0).max(1e-14 * norm).max(tolerance.absolute);
+    let stop = (tolerance.relative * r0).max(FLOOR * norm).max(tolerance.absolute);
     let mut residual = r0;
     if residual <= stop {
         return Ok(SolveInfo { iterations: 0, residual: if norm > 0.0 { residual / norm } else { 0.0 } });
@@ -108,7 +108,7 @@ mod tests {
         let mut b = vec![0.0; n];
         op.apply(&exact, &mut b);
         for backend in [SpdBackend::Cholesky, SpdBackend::AmgCg] {
-            let mut pre = spd_solver(backend, pattern.clone(), Tolerance::default()).unwrap();
+            let mut pre = spd_solver(backend, pattern.clone()).unwrap();
             pre.setup(&values).unwrap();
             let mut x = vec![0.0; n];
             let info = pcg(&op, pre.as_mut(), &b, &mut x, &Tolerance { relative: 1e-12, absolute: 0.0, max_iterations: 400 }, &mut PcgWork::new(n)).unwrap();

@@ -1,20 +1,20 @@
-//! The seam: a symmetric positive definite solver and a general one, each set up from values
-//! in a fixed [`Pattern`] and then asked for solutions. The physics chooses a backend by name
-//! ([`SpdBackend`]) and never touches faer itself.
+//! The seam: preconditioners of symmetric positive definite matrices, and a general solver,
+//! each set up from values in a fixed [`Pattern`]. The SPD solve itself is
+//! [`crate::krylov::pcg`] on any operator, preconditioned by one of these. The physics
+//! chooses a backend by name ([`SpdBackend`]) and never touches faer itself.
 //!
 //! - [`Cholesky`]: faer's sparse supernodal LLᵀ (AMD ordering), symbolic once, numeric per
-//!   `setup`. Exact, but its factor grows faster than the matrix (O(n^{4/3}) memory and
-//!   O(n^{5/3}) per solve on a tube refined in all directions).
-//! - [`AmgCg`]: faer's conjugate gradient preconditioned by one smoothed-aggregation V-cycle
-//!   ([`crate::amg`]): O(n) per iteration and a nearly constant iteration count.
+//!   `setup`: an exact inverse, but its factor grows faster than the matrix (O(n^{4/3})
+//!   memory and O(n^{5/3}) per solve on a tube refined in all directions).
+//! - [`Multigrid`]: one smoothed-aggregation V-cycle ([`crate::amg`]): O(n) per iteration
+//!   of CG and a nearly constant iteration count.
 //! - [`JacobiBicgstab`]: faer's BiCGSTAB with a diagonal preconditioner, for the
 //!   non-symmetric, mass-dominated momentum matrices of small time steps.
 //!
-//! Nothing allocates in `solve`: every workspace is sized in `new` or `setup`.
+//! Nothing allocates in a solve: every workspace is sized in `new` or `setup`.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::matrix_free::bicgstab::{bicgstab, bicgstab_scratch, BicgParams};
-use faer::matrix_free::conjugate_gradient::{conjugate_gradient, conjugate_gradient_scratch, CgParams};
 use faer::matrix_free::{InitialGuessStatus, LinOp, Precond};
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
 use faer::{Conj, MatMut, MatRef, Par, Side};
@@ -42,7 +42,7 @@ pub struct Tolerance {
 }
 
 /// Round-off floor of a stopping test, relative to ‖b‖.
-const FLOOR: f64 = 1e-14;
+pub(crate) const FLOOR: f64 = 1e-14;
 
 /// The absolute stopping threshold for A x = b from the guess x.
 fn threshold(pattern: &Pattern, values: &[f64], b: &[f64], x: &[f64], tolerance: &Tolerance, work: &mut [f64]) -> f64 {
@@ -75,24 +75,22 @@ impl SpdBackend {
     }
 }
 
-/// A solver of A x = b for symmetric positive definite A with a fixed pattern.
+/// An approximate inverse of a symmetric positive definite matrix with a fixed pattern: the
+/// preconditioner of [`crate::krylov::pcg`], which is the SPD solve.
 pub trait SpdSolver: Send {
     /// Take new values of A (in the pattern given at construction).
     fn setup(&mut self, values: &[f64]) -> Result<(), String>;
-    /// Solve A x = b. On entry x is the initial guess (iterative backends start from it).
-    fn solve(&mut self, b: &[f64], x: &mut [f64]) -> Result<SolveInfo, String>;
-    /// z ≈ A⁻¹ r with the set-up matrix, as a preconditioner (`krylov::pcg`): one
-    /// multigrid V-cycle, or the exact solve.
+    /// z ≈ A⁻¹ r with the set-up matrix: one multigrid V-cycle, or the exact solve.
     fn precondition(&mut self, r: &[f64], z: &mut [f64]);
     /// Memory the backend holds beyond the matrix, in bytes (factor or hierarchy).
     fn memory(&self) -> usize;
 }
 
 /// The backend by name, for `pattern`.
-pub fn spd_solver(backend: SpdBackend, pattern: std::sync::Arc<Pattern>, tolerance: Tolerance) -> Result<Box<dyn SpdSolver>, String> {
+pub fn spd_solver(backend: SpdBackend, pattern: std::sync::Arc<Pattern>) -> Result<Box<dyn SpdSolver>, String> {
     Ok(match backend {
         SpdBackend::Cholesky => Box::new(Cholesky::new(pattern)?),
-        SpdBackend::AmgCg => Box::new(AmgCg::new(pattern, tolerance)),
+        SpdBackend::AmgCg => Box::new(Multigrid::new(pattern)),
     })
 }
 
@@ -136,16 +134,10 @@ impl SpdSolver for Cholesky {
         Ok(())
     }
 
-    fn solve(&mut self, b: &[f64], x: &mut [f64]) -> Result<SolveInfo, String> {
-        assert!(self.ready, "setup before solve");
-        x.copy_from_slice(b);
-        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(Conj::No, column_mut(x), Par::Seq, MemStack::new(&mut self.workspace));
-        Ok(SolveInfo { iterations: 1, residual: 0.0 })
-    }
-
     fn precondition(&mut self, r: &[f64], z: &mut [f64]) {
-        // Exact, so infallible once set up.
-        let _ = self.solve(r, z);
+        assert!(self.ready, "setup before solve");
+        z.copy_from_slice(r);
+        LltRef::new(&self.symbolic, &self.factor).solve_in_place_with_conj(Conj::No, column_mut(z), Par::Seq, MemStack::new(&mut self.workspace));
     }
 
     fn memory(&self) -> usize {
@@ -153,52 +145,22 @@ impl SpdSolver for Cholesky {
     }
 }
 
-pub struct AmgCg {
+/// One smoothed-aggregation V-cycle ([`crate::amg`]) of the set-up matrix.
+pub struct Multigrid {
     pattern: std::sync::Arc<Pattern>,
-    values: Vec<f64>,
-    work: Vec<f64>,
     amg: Option<Amg>,
-    tolerance: Tolerance,
-    workspace: Option<MemBuffer>,
 }
 
-impl AmgCg {
-    pub fn new(pattern: std::sync::Arc<Pattern>, tolerance: Tolerance) -> AmgCg {
-        AmgCg { values: vec![0.0; pattern.nnz()], work: vec![0.0; pattern.n()], pattern, amg: None, tolerance, workspace: None }
-    }
-
-    pub fn hierarchy(&self) -> Option<&Amg> {
-        self.amg.as_ref()
+impl Multigrid {
+    pub fn new(pattern: std::sync::Arc<Pattern>) -> Multigrid {
+        Multigrid { pattern, amg: None }
     }
 }
 
-impl SpdSolver for AmgCg {
+impl SpdSolver for Multigrid {
     fn setup(&mut self, values: &[f64]) -> Result<(), String> {
-        self.values.copy_from_slice(values);
-        let amg = Amg::new(self.pattern.csr(&self.values), &AmgParams::default())?;
-        let scratch = conjugate_gradient_scratch(&amg, self.pattern.csr(&self.values), 1, Par::Seq);
-        self.workspace = Some(MemBuffer::new(scratch));
-        self.amg = Some(amg);
+        self.amg = Some(Amg::new(self.pattern.csr(values), &AmgParams::default())?);
         Ok(())
-    }
-
-    fn solve(&mut self, b: &[f64], x: &mut [f64]) -> Result<SolveInfo, String> {
-        let amg = self.amg.as_ref().expect("setup before solve");
-        let norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let stop = threshold(&self.pattern, &self.values, b, x, &self.tolerance, &mut self.work);
-        let params = CgParams {
-            // Never Zero: faer 0.24's CG then skips copying b into its residual.
-            initial_guess: InitialGuessStatus::MaybeNonZero,
-            abs_tolerance: stop,
-            rel_tolerance: 0.0,
-            max_iters: self.tolerance.max_iterations,
-            ..Default::default()
-        };
-        let stack = MemStack::new(self.workspace.as_mut().unwrap());
-        match conjugate_gradient(column_mut(x), amg, self.pattern.csr(&self.values), column(b), params, |_| {}, Par::Seq, stack) {
-            Ok(info) => Ok(SolveInfo { iterations: info.iter_count, residual: if norm > 0.0 { info.abs_residual / norm } else { 0.0 } }),
-            Err(e) => Err(format!("the AMG-preconditioned CG did not converge: {e:?}")),
-        }
     }
 
     fn precondition(&mut self, r: &[f64], z: &mut [f64]) {

@@ -38,9 +38,6 @@ mod pressure;
 mod tests;
 mod velocity;
 
-/// Entries per neighbour in the reaction store.
-const STRIDE: usize = 5;
-
 use std::sync::Arc;
 
 use linalg::pattern::Pattern;
@@ -48,6 +45,9 @@ use linalg::solve::{spd_solver, JacobiBicgstab, SpdBackend, SpdSolver, Tolerance
 
 use crate::three_d::element::{area_vector, checked_geometry, dirichlet_positions, dot, flux_through, mean_over, Tet};
 use crate::three_d::{Boundaries, NsParams, NsState, Point};
+
+/// Entries per neighbour in the reaction store.
+const STRIDE: usize = 5;
 
 /// Timings and counters of the last step, for benchmarks and tests.
 #[derive(Debug, Clone, Copy, Default)]
@@ -70,12 +70,12 @@ struct Traction {
     nodes: Vec<usize>,
 }
 
-/// What step 1 depended on: a step with the same key can reuse it.
+/// What step 1 depended on: a step with the same key can reuse it. The traction pressures
+/// are not in it: step 1 does not read them (they enter the pressure step and the reactions).
 #[derive(PartialEq)]
 struct StepKey {
     dt: f64,
     explicit: Vec<Point>,
-    pressures: Vec<f64>,
     state: NsState,
 }
 
@@ -114,12 +114,12 @@ pub struct Projection {
     // Step 2.
     backend: SpdBackend,
     pressure_solver: Box<dyn SpdSolver>,
-    /// The full pressure matrix (for residuals) and the one solved (Dirichlet rows and
-    /// columns replaced by identity), for the step length `pressure_dt`.
+    /// (γ + τ)L over all nodes (the operator's matrix part), and the same with the given
+    /// pressures' rows and columns as identity (the preconditioner's), for the step length
+    /// and BDF weight of `pressure_key`.
     pressure_full: Vec<f64>,
     pressure_reduced: Vec<f64>,
     pressure_key: Option<(f64, f64)>,
-    tau: Vec<f64>,
     gamma: f64,
     /// The parts of the pressure equation's right-hand side fixed by step 1.
     pressure_base: Vec<f64>,
@@ -228,7 +228,7 @@ impl Projection {
         // Far below the coupling's tolerance (1e-6), far above round-off.
         let tolerance = Tolerance { relative: 1e-10, absolute: 0.0, max_iterations: 1000 };
         let velocity_solver = JacobiBicgstab::new(pattern.clone(), tolerance);
-        let pressure_solver = spd_solver(backend, pattern.clone(), tolerance)?;
+        let pressure_solver = spd_solver(backend, pattern.clone())?;
         let nnz = pattern.nnz();
         Ok(Projection {
             params,
@@ -246,7 +246,6 @@ impl Projection {
             pressure_full: vec![0.0; nnz],
             pressure_reduced: vec![0.0; nnz],
             pressure_key: None,
-            tau: vec![0.0; tets.len()],
             gamma: 0.0,
             pressure_base: vec![0.0; n],
             pressure_rhs: vec![0.0; n],
@@ -309,7 +308,7 @@ impl Projection {
             self.pressure_key = Some((dt, a0));
         }
         let setup = clock.elapsed().as_secs_f64();
-        let reuse = matches!(&self.cached, Some(k) if k.dt == dt && k.explicit == explicit && k.pressures == pressures && k.state == self.state);
+        let reuse = matches!(&self.cached, Some(k) if k.dt == dt && k.explicit == explicit && k.state == self.state);
         let (mut assembly, mut velocity_solve, mut velocity_iterations) = (0.0, 0.0, 0);
         if !reuse {
             // Step 1 overwrites what a cached step would reuse: the cache is valid again only
@@ -323,7 +322,7 @@ impl Projection {
                 }
             }
             let start = std::time::Instant::now();
-            self.assemble_velocity(dt, a0, explicit, pressures);
+            self.assemble_velocity(dt, a0, explicit);
             assembly = start.elapsed().as_secs_f64();
             let start = std::time::Instant::now();
             let n = self.nodes.len();
@@ -348,10 +347,9 @@ impl Projection {
                 Some(k) => {
                     k.dt = dt;
                     k.explicit.clone_from_slice(explicit);
-                    k.pressures.clone_from_slice(pressures);
                     k.state.clone_from(&self.state);
                 }
-                None => self.cached = Some(StepKey { dt, explicit: explicit.to_vec(), pressures: pressures.to_vec(), state: self.state.clone() }),
+                None => self.cached = Some(StepKey { dt, explicit: explicit.to_vec(), state: self.state.clone() }),
             }
         }
         let start = std::time::Instant::now();
@@ -365,13 +363,13 @@ impl Projection {
             }
         };
         let pressure_solve = start.elapsed().as_secs_f64();
-        self.finish_step(dt, a0, given);
+        self.finish_step(dt, a0, given, pressures);
         self.times = ProjectionTimes { velocity_assembly: assembly, velocity_solve, pressure_setup: setup, pressure_solve, velocity_iterations, pressure_iterations, reused: reuse };
         Ok(())
     }
 
     /// The end-of-step velocity, the reactions and the new state.
-    fn finish_step(&mut self, dt: f64, a0: f64, given: &[Point]) {
+    fn finish_step(&mut self, dt: f64, a0: f64, given: &[Point], pressures: &[f64]) {
         let n = self.nodes.len();
         // Lumped gradient of the increment φ = pⁿ⁺¹ − pⁿ.
         for g in &mut self.gradient {
@@ -417,6 +415,18 @@ impl Projection {
                 }
             }
             s.reaction[d] = [0, 1, 2].map(|c| r[c] - self.reaction_rhs[d][c]);
+        }
+        // The traction load −P ∫ φ_a n on the Dirichlet nodes of traction boundaries (their
+        // rings): on the right of their momentum rows.
+        for (b, boundary) in self.traction.iter().enumerate() {
+            for (t, av) in boundary.triangles.iter().zip(&boundary.area_vectors) {
+                for &i in t {
+                    let d = self.dirichlet_index[i];
+                    if d != u32::MAX {
+                        (0..3).for_each(|c| s.reaction[d as usize][c] += pressures[b] * av[c] / 3.0);
+                    }
+                }
+            }
         }
     }
 

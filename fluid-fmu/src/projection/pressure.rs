@@ -102,11 +102,11 @@ impl Projection {
             let h = tet.size;
             // Tezduyar's τ without the convective part, which would make the operator change
             // with the flow.
-            self.tau[e] = ((2.0 * rho / dt).powi(2) + (12.0 * mu / (h * h)).powi(2)).powf(-0.5);
-            let weight = (self.gamma + self.tau[e]) * tet.volume;
-            self.stabilization[e] = tet.grad.map(|g| g.map(|x| self.tau[e] * tet.volume * x));
+            let tau = ((2.0 * rho / dt).powi(2) + (12.0 * mu / (h * h)).powi(2)).powf(-0.5);
+            let weight = (self.gamma + tau) * tet.volume;
+            self.stabilization[e] = tet.grad.map(|g| g.map(|x| tau * tet.volume * x));
             for a in 0..4 {
-                self.projection_weight[t[a]] += self.tau[e] * tet.volume / 4.0;
+                self.projection_weight[t[a]] += tau * tet.volume / 4.0;
                 for b in 0..4 {
                     self.pressure_full[self.slots[e][4 * a + b] as usize] += weight * dot(tet.grad[a], tet.grad[b]);
                 }

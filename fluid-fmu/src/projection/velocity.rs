@@ -7,7 +7,7 @@ use crate::three_d::element::{dot, mass, ElementState, StepCoefficients};
 use crate::three_d::Point;
 
 impl Projection {
-    pub(super) fn assemble_velocity(&mut self, dt: f64, a0: f64, explicit: &[Point], pressures: &[f64]) {
+    pub(super) fn assemble_velocity(&mut self, dt: f64, a0: f64, explicit: &[Point]) {
         let n = self.nodes.len();
         self.velocity_values.fill(0.0);
         self.velocity_rhs.fill(0.0);
@@ -64,7 +64,7 @@ impl Projection {
                 }
             }
         }
-        self.assemble_velocity_tractions(rho, pressures);
+        self.assemble_backflow(rho);
         // Dirichlet rows: identity, the start-of-step velocity on the right.
         for (d, &i) in self.dirichlet.iter().enumerate() {
             let own = self.pattern.diagonal_slot(i);
@@ -77,23 +77,16 @@ impl Projection {
         }
     }
 
-    /// Traction boundaries: the load −P ∫ φ_a n in the Dirichlet rows' reactions (their
-    /// residual is the full momentum equation's, with −(p, ∇·φ_a)), and backflow
-    /// stabilization −βρ ∫ (u*·n)₋ φ_b φ_a where the convecting flow enters.
-    fn assemble_velocity_tractions(&mut self, rho: f64, pressures: &[f64]) {
+    /// Backflow stabilization on the traction boundaries, −βρ ∫ (u*·n)₋ φ_b φ_a where the
+    /// convecting flow enters. (Their load −P ∫ φ_a n goes to the reactions in `finish_step`:
+    /// step 1 itself does not read the traction pressures.)
+    fn assemble_backflow(&mut self, rho: f64) {
         let beta = self.params.backflow;
-        for (b, boundary) in self.traction.iter().enumerate() {
+        if beta == 0.0 {
+            return;
+        }
+        for boundary in self.traction.iter().filter(|b| b.backflow) {
             for (t, av) in boundary.triangles.iter().zip(&boundary.area_vectors) {
-                for &i in t {
-                    let load: Point = av.map(|x| -pressures[b] * x / 3.0);
-                    let d = self.dirichlet_index[i];
-                    if d != u32::MAX {
-                        (0..3).for_each(|k| self.reaction_rhs[d as usize][k] += load[k]);
-                    }
-                }
-                if beta == 0.0 || !boundary.backflow {
-                    continue;
-                }
                 let mean: Point = [0, 1, 2].map(|k| t.iter().map(|&i| self.convection[i][k]).sum::<f64>() / 3.0);
                 let inflow = dot(mean, *av).min(0.0); // (u*·n)₋ times the area
                 if inflow == 0.0 {
