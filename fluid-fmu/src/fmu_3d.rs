@@ -192,8 +192,12 @@ impl Model for Fluid3dFmu {
         "<p>Incompressible Navier&ndash;Stokes, <code>&rho;(&part;u/&part;t + u&middot;&nabla;u) &minus; &mu;&Delta;u + &nabla;p = 0</code>, \
          <code>&nabla;&middot;u = 0</code>, on a fixed tetrahedral mesh of a tube (the coupled momentum method's fluid: \
          small wall displacements, the wall velocity imposed on the wall nodes).</p>\
-         <p>P1&ndash;P1 with PSPG and SUPG stabilization, BDF2 in time with the convecting velocity extrapolated, one sparse LU per step \
-         (the symbolic factorization computed once; a step repeated from the same state, as in coupling subiterations, only solves). \
+         <p><code>scheme</code> = 0 (the default): incremental pressure correction, P1&ndash;P1, BDF2, SUPG and a consistent pressure \
+         stabilization, every linear solve O(n) (BiCGSTAB for the velocity, conjugate gradients with algebraic multigrid or a sparse Cholesky \
+         for the pressure). The velocity step takes the wall velocity at the start of the step, the pressure step the one at its end: a step \
+         repeated from the same state, as in coupling subiterations, redoes only the pressure step.</p>\
+         <p><code>scheme</code> = 1: P1&ndash;P1 with PSPG and SUPG stabilization, BDF2 in time with the convecting velocity extrapolated, \
+         one sparse LU per step (the symbolic factorization computed once; a step repeated from the same state only solves). \
          With <code>transient_tau</code> = 1 the stabilization parameter holds the 2&rho;/&Delta;t term: first order in time, but needed for \
          pressure waves at small steps, which the large &tau; &asymp; h<sup>2</sup>/(12&mu;) otherwise damps and speeds up.</p>\
          <p>Inlet: the flow <code>inlet.flow</code> with a flat (0), parabolic (1) or Womersley (2) profile, scaled so that the discrete \
@@ -369,7 +373,7 @@ impl Model for Fluid3dFmu {
         for (k, d) in self.wall_dirichlet.iter().enumerate() {
             if let Some(d) = *d {
                 self.given[d] = [0, 1, 2].map(|c| io.input_at(v.wall_velocity.at(3 * k + c), h));
-                self.explicit[d] = [0, 1, 2].map(|c| io.input_at(v.wall_velocity.at(3 * k + c), 0.0));
+                self.explicit[d] = [0, 1, 2].map(|c| io.get(v.wall_velocity.at(3 * k + c)));
             }
         }
         let n = self.walls;
