@@ -166,9 +166,9 @@ impl Fluid3dFmu {
             Field { name: "pressure", components: 1, values: &state.p },
             Field { name: "wall_force", components: 3, values: &force },
         ];
-        let path = self.snapshots.path("fluid-3d", k);
-        vtu::write(&path, &self.mesh.nodes, Cells::Tetrahedra(&self.mesh.tets), &fields, &[])
-            .map_err(|e| ModelError::Resource { path: path.clone(), message: format!("cannot write the snapshot: {e}") })
+        self.snapshots
+            .write("fluid-3d", k, &self.mesh.nodes, Cells::Tetrahedra(&self.mesh.tets), &fields)
+            .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot write the snapshot: {e}") })
     }
 }
 

@@ -78,6 +78,9 @@ fn womersley_centreline_velocity_pressure_gradient_and_flow_over_a_period() {
     // Snapshots at t = 0, 0.8, 1.6, 2.4, 3.2 into <run>/fluid.
     let snapshots = std::fs::read_dir(dir.join("fluid")).unwrap().filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "vtu")).count();
     assert_eq!(snapshots, 5);
+    let series = std::fs::read_to_string(dir.join("fluid/fluid-3d.pvd")).unwrap();
+    assert_eq!(series.matches("<DataSet").count(), 5, "{series}");
+    assert!(series.contains("timestep=\"3.2\" group=\"\" part=\"0\" file=\"fluid-3d-00004.vtu\""), "{series}");
 }
 
 #[test]

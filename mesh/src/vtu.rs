@@ -115,6 +115,72 @@ impl Snapshots {
 
     /// The file of snapshot k: `<dir>/<stem>-<k, 5 digits>.vtu`.
     pub fn path(&self, stem: &str, k: u64) -> PathBuf {
-        self.dir.as_deref().unwrap_or(Path::new(".")).join(format!("{stem}-{k:05}.vtu"))
+        self.dir.as_deref().unwrap_or(Path::new(".")).join(Self::file_name(stem, k))
+    }
+
+    fn file_name(stem: &str, k: u64) -> String {
+        format!("{stem}-{k:05}.vtu")
+    }
+
+    /// Writes snapshot k and then the series file `<dir>/<stem>.pvd` that lists snapshots
+    /// 0..=k, so that ParaView opens the run as one animation, even one cut short. Snapshot j
+    /// is listed at j·interval: it was taken at the end of the first step that reached that
+    /// time. The series is replaced by a rename, so a kill never leaves half of one. The error
+    /// names the file that could not be written.
+    pub fn write(&self, stem: &str, k: u64, nodes: &[Point], cells: Cells, point_data: &[Field]) -> Result<(), (PathBuf, std::io::Error)> {
+        let path = self.path(stem, k);
+        write(&path, nodes, cells, point_data, &[]).map_err(|e| (path.clone(), e))?;
+        let series = path.with_file_name(format!("{stem}.pvd"));
+        let partial = path.with_file_name(format!("{stem}.pvd.partial"));
+        std::fs::write(&partial, self.series(stem, k))
+            .and_then(|()| std::fs::rename(&partial, &series))
+            .map_err(|e| (series, e))
+    }
+
+    /// The text of the `.pvd` collection of snapshots 0..=k.
+    fn series(&self, stem: &str, k: u64) -> String {
+        let mut out = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n");
+        for j in 0..=k {
+            let _ = writeln!(out, "<DataSet timestep=\"{:?}\" group=\"\" part=\"0\" file=\"{}\"/>", j as f64 * self.interval, Self::file_name(stem, j));
+        }
+        out.push_str("</Collection>\n</VTKFile>\n");
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn snapshots_are_listed_in_a_series_that_paraview_opens_as_one_animation() {
+        let dir = std::env::temp_dir().join(format!("vtu-series-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut snapshots = Snapshots::new(0.25, dir.to_str().unwrap()).unwrap();
+        let nodes = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let values = [1.0, 2.0, 3.0];
+        let field = [Field { name: "p", components: 1, values: &values }];
+        snapshots.write("wall", 0, &nodes, Cells::Triangles(&[[0, 1, 2]]), &field).unwrap();
+        // Steps of 0.1: snapshot 1 falls due at t = 0.3 and snapshot 2 at 0.5, once each.
+        let due: Vec<Option<u64>> = [0.1, 0.2, 0.3, 0.4, 0.5].iter().map(|&t| snapshots.due(t)).collect();
+        assert_eq!(due, [None, None, Some(1), None, Some(2)]);
+        for k in [1, 2] {
+            snapshots.write("wall", k, &nodes, Cells::Triangles(&[[0, 1, 2]]), &field).unwrap();
+        }
+        let series = std::fs::read_to_string(dir.join("wall.pvd")).unwrap();
+        let listed: Vec<&str> = series.lines().filter(|l| l.starts_with("<DataSet")).collect();
+        assert_eq!(listed.len(), 3, "{series}");
+        assert!(listed[2].contains("timestep=\"0.5\"") && listed[2].contains("file=\"wall-00002.vtu\""), "{series}");
+        for k in 0..3 {
+            assert!(dir.join(format!("wall-0000{k}.vtu")).is_file());
+        }
+        assert!(!dir.join("wall.pvd.partial").exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_snapshot_that_cannot_be_written_names_its_file() {
+        let snapshots = Snapshots::new(1.0, "/proc/no-such-folder-for-snapshots").err();
+        assert!(snapshots.is_some_and(|(path, _)| path.ends_with("no-such-folder-for-snapshots")));
     }
 }

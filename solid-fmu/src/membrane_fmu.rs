@@ -173,9 +173,9 @@ impl MembraneFmu {
             Field { name: "velocity", components: 3, values: &s.u },
             Field { name: "radial_displacement", components: 1, values: &radial_displacement },
         ];
-        let path = self.snapshots.path("wall", k);
-        vtu::write(&path, self.wall.nodes(), Cells::Triangles(self.wall.triangles()), &fields, &[])
-            .map_err(|e| ModelError::Resource { path: path.clone(), message: format!("cannot write the snapshot: {e}") })
+        self.snapshots
+            .write("wall", k, self.wall.nodes(), Cells::Triangles(self.wall.triangles()), &fields)
+            .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot write the snapshot: {e}") })
     }
 }
 
