@@ -40,7 +40,7 @@ pub fn pcg(a: &dyn Operator, preconditioner: &mut dyn SpdSolver, b: &[f64], x: &
     let stop = (tolerance.relative * r0).max(FLOOR * norm).max(tolerance.absolute);
     let mut residual = r0;
     if residual <= stop {
-        return Ok(SolveInfo { iterations: 0, residual: if norm > 0.0 { residual / norm } else { 0.0 } });
+        return Ok(SolveInfo { iterations: 0, residual: if norm > 0.0 { residual / norm } else { 0.0 }, threshold: stop });
     }
     preconditioner.precondition(&w.r, &mut w.z);
     w.p.copy_from_slice(&w.z);
@@ -58,7 +58,7 @@ pub fn pcg(a: &dyn Operator, preconditioner: &mut dyn SpdSolver, b: &[f64], x: &
         }
         residual = dot(&w.r, &w.r).sqrt();
         if residual <= stop {
-            return Ok(SolveInfo { iterations: k, residual: residual / norm.max(f64::MIN_POSITIVE) });
+            return Ok(SolveInfo { iterations: k, residual: residual / norm.max(f64::MIN_POSITIVE), threshold: stop });
         }
         preconditioner.precondition(&w.r, &mut w.z);
         let rz_new = dot(&w.r, &w.z);

@@ -28,6 +28,9 @@ pub struct SolveInfo {
     pub iterations: usize,
     /// Relative residual ‖b − A x‖/‖b‖ at the end (0 for a direct solve).
     pub residual: f64,
+    /// The absolute residual the solve stopped at (CG only; 0 otherwise): what a later solve
+    /// of a nearby system passes as `Tolerance::absolute` to be as accurate.
+    pub threshold: f64,
 }
 
 /// Tolerances of an iterative solve: stop when ‖r‖ ≤ max(relative ‖r₀‖, 1e-14 ‖b‖,

@@ -132,8 +132,12 @@ pub struct Projection {
     pressure_scratch: std::cell::RefCell<(Vec<f64>, Vec<Point>)>,
     pressure_work: linalg::krylov::PcgWork,
     pressure_tolerance: Tolerance,
-    /// τ_K V_K ∇φ_a per tet and local node (the stabilization's element vectors).
-    stabilization: Vec<[Point; 4]>,
+    /// The absolute residual at which the last fresh step's pressure solve stopped.
+    pressure_threshold: f64,
+    /// The stabilization's projected gradient G (ξ = W⁻¹ G p) on the nodal pattern, and its
+    /// transpose in the same slots.
+    gradient_matrix: Vec<Point>,
+    gradient_transposed: Vec<Point>,
     /// A_FD p_D for the traction pressures `lift_pressures` (empty: to be computed).
     lift: Vec<f64>,
     lift_pressures: Vec<f64>,
@@ -255,7 +259,9 @@ impl Projection {
             pressure_scratch: std::cell::RefCell::new((vec![0.0; n], vec![[0.0; 3]; n])),
             pressure_work: linalg::krylov::PcgWork::new(n),
             pressure_tolerance: tolerance,
-            stabilization: vec![[[0.0; 3]; 4]; tets.len()],
+            pressure_threshold: 0.0,
+            gradient_matrix: vec![[0.0; 3]; nnz],
+            gradient_transposed: vec![[0.0; 3]; nnz],
             lift: vec![0.0; n],
             lift_pressures: Vec::new(),
             pressure_new: vec![0.0; n],
@@ -353,9 +359,20 @@ impl Projection {
             }
         }
         let start = std::time::Instant::now();
-        let tolerance = self.pressure_tolerance;
+        // A repeated step solves to the absolute residual its fresh step reached: relative to
+        // its own initial residual it would redo the fresh step's work in every subiteration,
+        // however little the wall's velocity changed.
+        let tolerance = match reuse {
+            true => Tolerance { relative: 0.0, absolute: self.pressure_threshold, ..self.pressure_tolerance },
+            false => self.pressure_tolerance,
+        };
         let pressure_iterations = match self.solve_pressure(given, pressures, &tolerance) {
-            Ok(k) => k,
+            Ok(info) => {
+                if !reuse {
+                    self.pressure_threshold = info.threshold;
+                }
+                info.iterations
+            }
             Err(e) => {
                 // A retry must not start from a failed solve's iterate.
                 self.pressure_new.copy_from_slice(&self.state.p);

@@ -5,14 +5,15 @@
 //! subscale stabilization, implicit (lagging ξ made the pressure trail the flow; extrapolating
 //! it made a flow-driven start oscillate and grow at Δt = 0.01 s). A is symmetric positive
 //! definite and wider than the pattern (Gᵀ W⁻¹ G couples neighbours' neighbours): it is
-//! applied matrix-free and solved by CG preconditioned with the seam's solver set up on
-//! (γ + τ) L, which bounds it within a factor 1 + τ/γ.
+//! never formed. G (a 3-vector per entry) is kept on the nodal pattern, A is applied from
+//! L, G and Gᵀ, and solved by CG preconditioned with the seam's solver set up on (γ + τ) L,
+//! which bounds it within a factor 1 + τ/γ.
 
 use std::cell::RefCell;
 
 use linalg::krylov::{pcg, Operator};
 use linalg::pattern::Pattern;
-use linalg::solve::Tolerance;
+use linalg::solve::{SolveInfo, Tolerance};
 
 use super::Projection;
 use crate::three_d::element::dot;
@@ -23,15 +24,19 @@ use crate::three_d::Point;
 struct PressureOperator<'a> {
     pattern: &'a Pattern,
     laplacian: &'a [f64],
-    tets: &'a [[usize; 4]],
-    /// τ_K V_K ∇φ_a per tet and local node.
-    stabilization: &'a [[Point; 4]],
+    /// G on the nodal pattern: (G p)_i = Σ_K∋i (τ_K V_K/4) ∇p_K, so that ξ = W⁻¹ G p; and
+    /// its transpose's entries in the same slots, row by row.
+    gradient: &'a [Point],
+    gradient_transposed: &'a [Point],
     weight: &'a [f64],
     fixed: Option<&'a [u32]>,
     scratch: &'a RefCell<(Vec<f64>, Vec<Point>)>,
 }
 
 impl Operator for PressureOperator<'_> {
+    /// Two sweeps over the rows of the nodal pattern: (γ + τ)L x and ξ = W⁻¹ G x together,
+    /// then − Gᵀ ξ. Row sweeps read each entry once, in order (two element loops with
+    /// scattered sums cost twice as much).
     fn apply(&self, input: &[f64], y: &mut [f64]) {
         let mut scratch = self.scratch.borrow_mut();
         let (masked, xi) = &mut *scratch;
@@ -44,29 +49,25 @@ impl Operator for PressureOperator<'_> {
             }
             None => input,
         };
-        self.pattern.multiply(self.laplacian, x, y);
-        for v in xi.iter_mut() {
-            *v = [0.0; 3];
-        }
-        for (t, s) in self.tets.iter().zip(self.stabilization) {
-            // (τ_K V_K/4) ∇p_K onto each of the tet's nodes.
-            let g: Point = [0, 1, 2].map(|c| 0.25 * (s[0][c] * x[t[0]] + s[1][c] * x[t[1]] + s[2][c] * x[t[2]] + s[3][c] * x[t[3]]));
-            for &i in t {
-                for c in 0..3 {
-                    xi[i][c] += g[c];
-                }
+        for i in 0..self.pattern.n() {
+            let start = self.pattern.row_start(i);
+            let (mut lx, mut gx) = (0.0, [0.0; 3]);
+            for (k, &j) in (start..).zip(self.pattern.row(i)) {
+                lx += self.laplacian[k] * x[j];
+                let g = self.gradient[k];
+                gx = [gx[0] + g[0] * x[j], gx[1] + g[1] * x[j], gx[2] + g[2] * x[j]];
             }
+            y[i] = lx;
+            let w = self.weight[i];
+            xi[i] = [gx[0] / w, gx[1] / w, gx[2] / w];
         }
-        for (v, &w) in xi.iter_mut().zip(self.weight) {
-            for c in v.iter_mut() {
-                *c /= w;
+        for (i, yi) in y.iter_mut().enumerate() {
+            let start = self.pattern.row_start(i);
+            let mut s = 0.0;
+            for (k, &j) in (start..).zip(self.pattern.row(i)) {
+                s += dot(self.gradient_transposed[k], xi[j]);
             }
-        }
-        for (t, s) in self.tets.iter().zip(self.stabilization) {
-            let mean: Point = [0, 1, 2].map(|c| 0.25 * (xi[t[0]][c] + xi[t[1]][c] + xi[t[2]][c] + xi[t[3]][c]));
-            for a in 0..4 {
-                y[t[a]] -= dot(mean, s[a]);
-            }
+            *yi -= s;
         }
         if let Some(fixed) = self.fixed {
             for (i, &k) in fixed.iter().enumerate() {
@@ -83,8 +84,8 @@ impl Projection {
         PressureOperator {
             pattern: &self.pattern,
             laplacian: &self.pressure_full,
-            tets: &self.tets,
-            stabilization: &self.stabilization,
+            gradient: &self.gradient_matrix,
+            gradient_transposed: &self.gradient_transposed,
             weight: &self.projection_weight,
             fixed: fixed.then_some(&self.pressure_boundary[..]),
             scratch: &self.pressure_scratch,
@@ -98,17 +99,27 @@ impl Projection {
         self.gamma = dt / (a0 * rho);
         self.pressure_full.fill(0.0);
         self.projection_weight.fill(0.0);
+        self.gradient_matrix.fill([0.0; 3]);
+        self.gradient_transposed.fill([0.0; 3]);
         for (e, (t, tet)) in self.tets.iter().zip(&self.geometry).enumerate() {
             let h = tet.size;
             // Tezduyar's τ without the convective part, which would make the operator change
             // with the flow.
             let tau = ((2.0 * rho / dt).powi(2) + (12.0 * mu / (h * h)).powi(2)).powf(-0.5);
             let weight = (self.gamma + tau) * tet.volume;
-            self.stabilization[e] = tet.grad.map(|g| g.map(|x| tau * tet.volume * x));
             for a in 0..4 {
                 self.projection_weight[t[a]] += tau * tet.volume / 4.0;
                 for b in 0..4 {
-                    self.pressure_full[self.slots[e][4 * a + b] as usize] += weight * dot(tet.grad[a], tet.grad[b]);
+                    let ab = self.slots[e][4 * a + b] as usize;
+                    self.pressure_full[ab] += weight * dot(tet.grad[a], tet.grad[b]);
+                    // (τ_K V_K/4) ∇φ_b: column b of node a's projected gradient, and row b
+                    // of the transpose.
+                    let ba = self.slots[e][4 * b + a] as usize;
+                    for c in 0..3 {
+                        let g = 0.25 * tau * tet.volume * tet.grad[b][c];
+                        self.gradient_matrix[ab][c] += g;
+                        self.gradient_transposed[ba][c] += g;
+                    }
                 }
             }
         }
@@ -151,8 +162,8 @@ impl Projection {
     }
 
     /// Solve for pⁿ⁺¹ with the end-of-step Dirichlet velocities `given` and traction
-    /// pressures; then each traction boundary's flow. Returns the solver's iterations.
-    pub(super) fn solve_pressure(&mut self, given: &[Point], pressures: &[f64], tolerance: &Tolerance) -> Result<usize, String> {
+    /// pressures; then each traction boundary's flow.
+    pub(super) fn solve_pressure(&mut self, given: &[Point], pressures: &[f64], tolerance: &Tolerance) -> Result<SolveInfo, String> {
         let n = self.nodes.len();
         self.pressure_rhs.copy_from_slice(&self.pressure_base);
         for (f, av) in &self.dirichlet_faces {
@@ -190,8 +201,8 @@ impl Projection {
         let op = PressureOperator {
             pattern: &self.pattern,
             laplacian: &self.pressure_full,
-            tets: &self.tets,
-            stabilization: &self.stabilization,
+            gradient: &self.gradient_matrix,
+            gradient_transposed: &self.gradient_transposed,
             weight: &self.projection_weight,
             fixed: Some(&self.pressure_boundary),
             scratch: &self.pressure_scratch,
@@ -207,6 +218,6 @@ impl Projection {
             self.state.flows[k] = b.nodes.iter().map(|&i| self.pressure_rhs[i] - applied[i]).sum();
         }
         self.pressure_reduced_rhs = applied;
-        Ok(info.iterations)
+        Ok(info)
     }
 }
