@@ -29,16 +29,19 @@ fn poiseuille_pressure_drop_centreline_velocity_and_rcr_pressure() {
     let expected_outlet = (100.0 + 900.0) * q + 1000.0;
     let e = [(drop - expected_drop) / expected_drop, (centre - expected_centre) / expected_centre, (outlet - expected_outlet) / expected_outlet];
     eprintln!("poiseuille: drop {drop:.4} ({:+.2e}), centreline {centre:.4} ({:+.2e}), outlet pressure {outlet:.2} ({:+.2e})", e[0], e[1], e[2]);
-    // Measured: −9.7e-3, +3.1e-3, 0 (to round-off).
-    assert!(e.iter().all(|x| x.abs() < 0.01), "{e:?}");
-    assert_eq!(rows.len(), 5, "four steps of 5 s after t = 0");
+    // Measured with the projection fluid: +1.97e-2, +1.91e-2, 0 (to round-off): the P1–P1
+    // discretization error of this 32×8×16 mesh, as in the kernel's own test on it
+    // (fluid-fmu/src/projection/tests.rs, which refines to 64×16×32 for 0.5% at order 1.9).
+    assert!(e[..2].iter().all(|x| x.abs() < 0.025), "{e:?}");
+    assert!(e[2].abs() < 1e-6, "{e:?}");
+    assert_eq!(rows.len(), 51, "50 steps of 0.1 s after t = 0");
 }
 
 const F: f64 = 0.6005846909128125;
-/// The zero-mean run's centreline error (measured 6.8e-2, against 1.9e-2 with a mean flow) is
+/// The zero-mean run's centreline error (measured 8.8e-2, against 2.2e-2 with a mean flow) is
 /// pinned in this band.
-const LOW: f64 = 0.05;
-const HIGH: f64 = 0.09;
+const LOW: f64 = 0.075;
+const HIGH: f64 = 0.1;
 
 /// L2 errors over the second period of flow at mid-length, centreline velocity and pressure
 /// gradient of a womersley.toml run with Q = mean + 2 sin ωt, against the closed form.
