@@ -1,5 +1,6 @@
-"""The aorta scenes through the master at their coarse CI resolution (the scenes' own): three
-cycles each with tissue support and heart motion and without. The fluid's volume change balances
+"""The aorta scenes through the master at a coarse CI resolution (12 × 3 × 48, 1813 fluid
+nodes; the scenes' own mesh is the main job's, 14k nodes): three cycles each with tissue
+support and heart motion and without. The fluid's volume change balances
 the wall's swept volume, the outlet pressures tend to periodicity, the outflow splits between
 the four outlets, support holds the spine region, and the report command writes its files."""
 
@@ -12,19 +13,25 @@ import numpy as np
 import pytest
 
 from aorta_report import PERIOD, RESISTANCES, change, cycles
-from conftest import MASTER, ROOT
-from run_output import read_series
+from conftest import ROOT
+from run_output import read_series, scene_with_mesh
+
+
+# The CI mesh: (around, rings, along) of both 3D components.
+CI_MESH = (12, 3, 48)
 
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """Both scenes at once (a core each), three cycles each."""
+    """Both scenes at once (a core each) on the CI mesh, three cycles each. Each is written with
+    that mesh under a name of its own and packaged by `cargo xtask run` (a config is packaged
+    into the component), so that the scenes' own packages stay as they are."""
     out = tmp_path_factory.mktemp("aorta")
     jobs = {}
     for name, count in [("aorta", 3), ("aorta-nosupport", 3)]:
-        args = [MASTER, "run", str(ROOT / "scenes" / f"{name}.toml"), "--out", str(out / name), "--quiet",
-                "--fmu-dir", str(ROOT / "target" / "fmu"), "--set", f"time.stop={count * PERIOD}"]
-        jobs[name] = subprocess.Popen(args, stderr=subprocess.PIPE, text=True)
+        scene = scene_with_mesh(out, f"{name}.toml", "ci", CI_MESH)
+        args = ["cargo", "xtask", "run", str(scene), "--out", str(out / name), "--quiet", "--set", f"time.stop={count * PERIOD}"]
+        jobs[name] = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     for name, job in jobs.items():
         _, err = job.communicate()
         assert job.returncode == 0, f"{name}: {err}"
@@ -88,3 +95,12 @@ def test_the_report_command_writes_its_tables_and_plots(runs, tmp_path):
         assert (tmp_path / png).stat().st_size > 10_000
     summary = json.loads((runs / "aorta" / "summary.json").read_text())
     assert summary["status"] == "ok"
+
+
+def test_the_main_job_writes_snapshot_series_that_paraview_opens_as_animations(runs):
+    # 20 snapshots per cycle and the initial state, each series listing its files in order.
+    for series, stem in [("fluid/fluid-3d.pvd", "fluid-3d"), ("wall/wall.pvd", "wall")]:
+        text = (runs / "aorta" / series).read_text()
+        files = [line.split('file="')[1].split('"')[0] for line in text.splitlines() if line.startswith("<DataSet")]
+        assert files == [f"{stem}-{k:05d}.vtu" for k in range(61)], series
+        assert all((runs / "aorta" / series).parent.joinpath(f).stat().st_size > 0 for f in files)
