@@ -126,7 +126,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         if name.get_ref().contains('.') {
             return Err(err(&span, format!("component name '{}' contains a '.', which separates component and variable", name.get_ref())));
         }
-        let scene_stem = loaded.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let scene_stem = loaded.stem();
         let (source, span) = match (&spec.fmu, &spec.path) {
             (Some(f), None) if spec.config.is_some() => (places.fmu_dir.join("scenes").join(&scene_stem).join(format!("{}.fmu", name.get_ref())), f.span()),
             (Some(f), None) => (places.fmu_dir.join(format!("{}.fmu", f.get_ref())), f.span()),
@@ -135,7 +135,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         };
         if !source.is_file() {
             let hint = if spec.config.is_some() {
-                format!("; components with a config are packaged per scene: run `cargo xtask run {}`", loaded.path.display())
+                format!("; components with a config are packaged per scene: run `cargo xtask run {}`", loaded.origin.display())
             } else if spec.fmu.is_some() {
                 let known: Vec<String> = std::fs::read_dir(&places.fmu_dir)
                     .map(|d| d.filter_map(|e| e.ok()).filter_map(|e| e.file_name().to_str().and_then(|n| n.strip_suffix(".fmu")).map(String::from)).collect())
@@ -156,7 +156,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
                         "component '{}': {} was packaged with another config; run `cargo xtask run {}` to package it for this scene",
                         name.get_ref(),
                         source.display(),
-                        loaded.path.display()
+                        loaded.origin.display()
                     ),
                 ));
             }

@@ -1,18 +1,47 @@
-//! Checkpoints: every component's serialized FMU state and the master's own state, written
-//! into `<run dir>/checkpoint/` (replaced atomically), so that `--restart` continues bitwise
-//! as the uninterrupted run would have.
+//! Checkpoints: every component's serialized FMU state and the master's own state, in
+//! `<run dir>/checkpoint/`, so that `--restart` continues bitwise as the uninterrupted run
+//! would have.
+//!
+//! A kill at any instant must leave a complete checkpoint, the previous or the new one. A new
+//! one is written whole into `checkpoint.tmp/` and synced; then the current one is renamed to
+//! `checkpoint.old/`, the new one to `checkpoint/`, and the old one removed. Only a complete
+//! checkpoint is ever renamed, so `checkpoint/` if it exists, else `checkpoint.old/`, is
+//! complete; `checkpoint.tmp/` never is trusted.
 
-use std::fs;
+use std::fs::{self, File};
+use std::io::Write;
 use std::path::Path;
 
 use crate::run::{Failure, MasterState, Runner};
+use crate::rundir::Identity;
+
+const CURRENT: &str = "checkpoint";
+const NEW: &str = "checkpoint.tmp";
+const OLD: &str = "checkpoint.old";
 
 fn failure(message: String) -> Failure {
     Failure { status: crate::output::Status::Error, message }
 }
 
+fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    let written = File::create(path).and_then(|mut f| {
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    written.map_err(|e| failure(format!("cannot write {}: {e}", path.display())))
+}
+
+/// Wait until a folder's entries (new files, renames) are on the disk.
+fn sync_dir(dir: &Path) -> Result<(), Failure> {
+    File::open(dir).and_then(|d| d.sync_all()).map_err(|e| failure(format!("cannot sync {}: {e}", dir.display())))
+}
+
+fn rename(from: &Path, to: &Path) -> Result<(), Failure> {
+    fs::rename(from, to).map_err(|e| failure(format!("cannot rename {} to {}: {e}", from.display(), to.display())))
+}
+
 pub(crate) fn save(runner: &mut Runner, dir: &Path, state: &MasterState) -> Result<(), Failure> {
-    let tmp = dir.join("checkpoint.tmp");
+    let tmp = dir.join(NEW);
     let _ = fs::remove_dir_all(&tmp);
     fs::create_dir_all(&tmp).map_err(|e| failure(format!("cannot create {}: {e}", tmp.display())))?;
     for comp in &mut runner.components {
@@ -23,23 +52,52 @@ pub(crate) fn save(runner: &mut Runner, dir: &Path, state: &MasterState) -> Resu
         .map_err(|e| failure(format!("checkpoint of component '{}': {e}", comp.name)))?;
         let bytes = comp.slave.serialize_state(&st).map_err(|e| failure(format!("checkpoint of component '{}': {e}", comp.name)))?;
         comp.checkpoint = Some(st);
-        let path = tmp.join(format!("{}.state", comp.name));
-        fs::write(&path, bytes).map_err(|e| failure(format!("cannot write {}: {e}", path.display())))?;
+        write_synced(&tmp.join(format!("{}.state", comp.name)), &bytes)?;
     }
     let master = bincode::serialize(state).map_err(|e| failure(format!("cannot encode the master state: {e}")))?;
-    fs::write(tmp.join("master.state"), master).map_err(|e| failure(format!("cannot write the master state: {e}")))?;
-    let done = dir.join("checkpoint");
-    let _ = fs::remove_dir_all(&done);
-    fs::rename(&tmp, &done).map_err(|e| failure(format!("cannot move the checkpoint into {}: {e}", done.display())))
+    write_synced(&tmp.join("master.state"), &master)?;
+    sync_dir(&tmp)?;
+
+    let (current, old) = (dir.join(CURRENT), dir.join(OLD));
+    if current.exists() {
+        // With a current checkpoint, an old one is what an earlier save did not finish removing.
+        let _ = fs::remove_dir_all(&old);
+        rename(&current, &old)?;
+    }
+    rename(&tmp, &current)?;
+    sync_dir(dir)?;
+    let _ = fs::remove_dir_all(&old);
+    Ok(())
 }
 
-pub(crate) fn restore(runner: &mut Runner, dir: &Path) -> Result<MasterState, Failure> {
-    let cp = dir.join("checkpoint");
+/// Whether `dir` holds a checkpoint to restart from (a complete one, by the order of `save`).
+pub(crate) fn exists(dir: &Path) -> bool {
+    dir.join(CURRENT).join("master.state").is_file() || dir.join(OLD).join("master.state").is_file()
+}
+
+/// Bring the run directory back to one complete `checkpoint/` after a kill during a save:
+/// the new one if its rename happened, else the previous one; half-written ones go.
+fn recover(dir: &Path) -> Result<(), Failure> {
+    let (current, old) = (dir.join(CURRENT), dir.join(OLD));
+    if !current.exists() && old.exists() {
+        rename(&old, &current)?;
+    }
+    let _ = fs::remove_dir_all(dir.join(NEW));
+    let _ = fs::remove_dir_all(&old);
+    Ok(())
+}
+
+pub(crate) fn restore(runner: &mut Runner, dir: &Path, identity: &Identity) -> Result<MasterState, Failure> {
+    recover(dir)?;
+    let cp = dir.join(CURRENT);
     let read = |name: &str| {
         let path = cp.join(name);
         fs::read(&path).map_err(|e| failure(format!("cannot read {} ({e}); --restart needs a run directory written with --checkpoint-every", path.display())))
     };
     let state: MasterState = bincode::deserialize(&read("master.state")?).map_err(|e| failure(format!("the checkpoint's master state is unreadable: {e}")))?;
+    if let Some(why) = identity.mismatch(&state.identity) {
+        return Err(failure(format!("the checkpoint in {} does not belong to this run: {why}; a restart continues the run with its own scene and FMUs", cp.display())));
+    }
     if state.links_at_tc.len() != runner.links.len() {
         return Err(failure("the checkpoint was written for a scene with other connections".into()));
     }
@@ -55,4 +113,30 @@ pub(crate) fn restore(runner: &mut Runner, dir: &Path) -> Result<MasterState, Fa
     runner.predictor = state.predictor.clone();
     runner.acceleration = state.acceleration.clone();
     Ok(state)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_kill_between_the_renames_restarts_from_the_previous_checkpoint_never_a_half_one() {
+        let dir = std::env::temp_dir().join(format!("checkpoint-test-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        // Killed after `checkpoint` became `checkpoint.old`, before `checkpoint.tmp` became `checkpoint`.
+        fs::create_dir_all(dir.join(OLD)).unwrap();
+        fs::write(dir.join(OLD).join("master.state"), b"previous").unwrap();
+        fs::create_dir_all(dir.join(NEW)).unwrap();
+        fs::write(dir.join(NEW).join("master.state"), b"new").unwrap();
+        assert!(exists(&dir));
+        recover(&dir).unwrap();
+        assert_eq!(fs::read(dir.join(CURRENT).join("master.state")).unwrap(), b"previous");
+        assert!(!dir.join(NEW).exists() && !dir.join(OLD).exists());
+        // Killed while writing the first one: nothing to restart from.
+        fs::remove_dir_all(dir.join(CURRENT)).unwrap();
+        fs::create_dir_all(dir.join(NEW)).unwrap();
+        fs::write(dir.join(NEW).join("master.state"), b"half").unwrap();
+        assert!(!exists(&dir));
+        fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -2,6 +2,7 @@
 //! interfaces. The source is stepped first, so the outlet gets the flow at both ends of each
 //! step (value and derivative) and the coupling is exact for this one-way link.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -92,7 +93,8 @@ pub fn run(args: &Args) -> Result<()> {
         }
         q0 = q1;
     }
-    println!("inflow -> outlet, {} cycles of {:.4} s, step {:.3e} s", args.cycles, period, h);
-    println!("last cycle: systolic {:.1} mmHg, diastolic {:.1} mmHg, stroke volume {:.1} mL", p_max / MMHG, p_min / MMHG, volume);
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "inflow -> outlet, {} cycles of {:.4} s, step {:.3e} s", args.cycles, period, h)?;
+    writeln!(out, "last cycle: systolic {:.1} mmHg, diastolic {:.1} mmHg, stroke volume {:.1} mL", p_max / MMHG, p_min / MMHG, volume)?;
     Ok(())
 }

@@ -1,24 +1,27 @@
 //! `master info <fmu>`: what an FMU offers, read from its modelDescription and its binary.
 
+use std::io::Write;
 use std::path::Path;
 
 use anyhow::{anyhow, Result};
 use fmi::import::Fmu;
 use fmi::model_description::CoSimulation;
 
-pub fn run(path: &Path) -> Result<()> {
+/// Write the description to `out`; an error writing it (a closed pipe) is returned, not a panic.
+pub fn run(path: &Path, out: &mut impl Write) -> Result<()> {
     let dir = crate::unpack_dir(path);
     let fmu = Fmu::unpack(path, &dir).map_err(|e| anyhow!(e))?;
     let md = &fmu.model_description;
-    println!("{} (FMI {}, binary reports {})", md.model_name, md.fmi_version, fmu.library.version());
+    writeln!(out, "{} (FMI {}, binary reports {})", md.model_name, md.fmi_version, fmu.library.version())?;
     if let Some(d) = &md.description {
-        println!("  {d}");
+        writeln!(out, "  {d}")?;
     }
-    println!("  GUID {}", md.guid);
+    writeln!(out, "  GUID {}", md.guid)?;
     if let Some(cs) = &md.co_simulation {
         let flag = |name: &str, v: Option<bool>| format!("{name}={}", CoSimulation::flag(v));
-        println!("  modelIdentifier {}", cs.model_identifier);
-        println!(
+        writeln!(out, "  modelIdentifier {}", cs.model_identifier)?;
+        writeln!(
+            out,
             "  {}",
             [
                 flag("canHandleVariableCommunicationStepSize", cs.can_handle_variable_communication_step_size),
@@ -28,9 +31,9 @@ pub fn run(path: &Path) -> Result<()> {
                 flag("providesDirectionalDerivative", cs.provides_directional_derivative),
             ]
             .join("\n  ")
-        );
+        )?;
     }
-    println!("\n  {:<28} {:<12} {:<8} {:<12} {:>14}  description", "variable", "causality", "type", "unit", "start");
+    writeln!(out, "\n  {:<28} {:<12} {:<8} {:<12} {:>14}  description", "variable", "causality", "type", "unit", "start")?;
     for v in &md.model_variables.variables {
         let start = v
             .real
@@ -39,7 +42,8 @@ pub fn run(path: &Path) -> Result<()> {
             .or_else(|| v.integer.as_ref().and_then(|i| i.start.map(|s| s.to_string())))
             .or_else(|| v.string.as_ref().and_then(|s| s.start.clone()))
             .unwrap_or_default();
-        println!(
+        writeln!(
+            out,
             "  {:<28} {:<12} {:<8} {:<12} {:>14}  {}",
             v.name,
             format!("{:?}", v.causality()).to_lowercase(),
@@ -47,7 +51,7 @@ pub fn run(path: &Path) -> Result<()> {
             v.unit().unwrap_or(""),
             start,
             v.description.as_deref().unwrap_or("")
-        );
+        )?;
     }
     Ok(())
 }

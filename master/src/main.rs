@@ -5,13 +5,15 @@ mod bind;
 mod checkpoint;
 mod coupling;
 mod demo;
+mod driver;
 mod info;
 mod output;
 mod plot;
 mod run;
+mod rundir;
 mod scene;
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -41,14 +43,17 @@ enum Command {
     Run {
         /// The scene file (scenes/<name>.toml); optional with --restart, which reads the run's copy.
         scene: Option<PathBuf>,
-        /// Run directory; default runs/<scene>/.
+        /// Run directory; default runs/<scene>/. It must be new or empty (one run per directory).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Replace what the run directory holds (an earlier run) instead of refusing it.
+        #[arg(long, conflicts_with = "restart")]
+        overwrite: bool,
         /// Serialize every component's state and the master's into DIR/checkpoint every N steps.
         #[arg(long, value_name = "N")]
         checkpoint_every: Option<u64>,
-        /// Continue the run in DIR from its last checkpoint.
-        #[arg(long, value_name = "DIR")]
+        /// Continue the run in DIR from its last checkpoint, with the scene and FMUs it started with.
+        #[arg(long, value_name = "DIR", conflicts_with = "out")]
         restart: Option<PathBuf>,
         /// No progress bar.
         #[arg(long)]
@@ -86,39 +91,65 @@ pub fn unpack_dir(fmu: &Path) -> PathBuf {
     scratch_dir().join(stem)
 }
 
-fn places(args: &SceneArgs) -> bind::Places {
-    bind::Places { fmu_dir: args.fmu_dir.clone().unwrap_or_else(bind::default_fmu_dir), unpack_dir: scratch_dir().join("scene") }
+fn places(fmu_dir: PathBuf) -> bind::Places {
+    bind::Places { fmu_dir, unpack_dir: scratch_dir().join("scene") }
 }
 
 fn load_and_bind(scene: &Path, args: &SceneArgs) -> Result<(scene::LoadedScene, bind::Bound), String> {
     let loaded = scene::load(scene, &args.set).map_err(|e| e.to_string())?;
-    let bound = bind::bind(&loaded, &places(args)).map_err(|e| e.to_string())?;
+    let fmu_dir = args.fmu_dir.clone().unwrap_or_else(bind::default_fmu_dir);
+    let bound = bind::bind(&loaded, &places(fmu_dir)).map_err(|e| e.to_string())?;
     Ok((loaded, bound))
 }
 
-fn run_command(scene: Option<PathBuf>, out: Option<PathBuf>, checkpoint_every: Option<u64>, restart: Option<PathBuf>, quiet: bool, args: SceneArgs) -> Result<ExitCode, String> {
-    let (scene_path, out_dir) = match (&restart, scene) {
-        (Some(dir), _) => (dir.join("scene.toml"), dir.clone()),
+struct RunArgs {
+    scene: Option<PathBuf>,
+    out: Option<PathBuf>,
+    checkpoint_every: Option<u64>,
+    restart: Option<PathBuf>,
+    overwrite: bool,
+    quiet: bool,
+}
+
+fn run_command(run: RunArgs, args: SceneArgs) -> Result<ExitCode, String> {
+    let restart = run.restart.is_some();
+    let (loaded, mut bound, out_dir) = match (run.restart, &run.scene) {
+        (Some(dir), _) => {
+            if !args.set.is_empty() {
+                return Err("--set cannot be combined with --restart: the run continues with the scene it started with".into());
+            }
+            if !checkpoint::exists(&dir) {
+                return Err(format!("{} holds no checkpoint; --restart needs a run directory written with --checkpoint-every", dir.display()));
+            }
+            // The run's copy of its scene, bound as the original was: relative paths and
+            // per-scene packages from the original scene's place, the same packaged components.
+            let origin = rundir::Origin::read(&dir)?;
+            let loaded = scene::load_copy(&dir.join("scene.toml"), &origin.scene).map_err(|e| e.to_string())?;
+            let bound = bind::bind(&loaded, &places(args.fmu_dir.clone().unwrap_or(origin.fmu_dir))).map_err(|e| e.to_string())?;
+            (loaded, bound, dir)
+        }
         (None, Some(s)) => {
-            let name = s.file_stem().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
-            (s, out.unwrap_or_else(|| Path::new("runs").join(name)))
+            let (loaded, bound) = load_and_bind(s, &args)?;
+            let out_dir = run.out.clone().unwrap_or_else(|| Path::new("runs").join(loaded.stem()));
+            (loaded, bound, out_dir)
         }
         (None, None) => return Err("give a scene file (master run scenes/<name>.toml) or --restart DIR".into()),
     };
-    if restart.is_some() && !args.set.is_empty() {
-        return Err("--set cannot be combined with --restart: the run continues with the scene it started with".into());
-    }
-    let (loaded, mut bound) = load_and_bind(&scene_path, &args)?;
-    bind::set_output_dirs(&mut bound, &out_dir);
-    if checkpoint_every.is_some() {
+    if run.checkpoint_every.is_some() {
         if let Some(c) = bound.components.iter().find(|c| !c.can_serialize_state()) {
             return Err(format!("--checkpoint-every: component '{}' cannot serialize its state (canSerializeFMUstate is false)", c.name));
         }
     }
-    let opts = run::Options { out_dir: out_dir.clone(), checkpoint_every, restart: restart.is_some(), progress: !quiet && std::io::stderr().is_terminal() };
-    let summary = run::run(&loaded, bound, &opts);
+    if let (false, Some(scene)) = (restart, &run.scene) {
+        rundir::prepare(&out_dir, run.overwrite)?;
+        rundir::Origin::new(scene, &args.fmu_dir.clone().unwrap_or_else(bind::default_fmu_dir)).write(&out_dir)?;
+    }
+    bind::set_output_dirs(&mut bound, &out_dir);
+    let opts = driver::Options { out_dir: out_dir.clone(), checkpoint_every: run.checkpoint_every, restart, progress: !run.quiet && std::io::stderr().is_terminal() };
+    let summary = driver::run(&loaded, bound, &opts)?;
     match summary.status {
-        output::Status::Ok => {
+        // driver::run ends every status it returns; Running only stays in a killed run's summary.
+        output::Status::Ok | output::Status::Running => {
             eprintln!(
                 "{}: {} steps, {} iterations ({:.2} per step), {:.2} s; results in {}",
                 loaded.name,
@@ -145,28 +176,32 @@ fn run_command(scene: Option<PathBuf>, out: Option<PathBuf>, checkpoint_every: O
     }
 }
 
+/// What goes to stdout: a reader that closed its end (`master info x.fmu | head`) is not an
+/// error, the process ends quietly and still removes its scratch folder.
+fn printed(result: anyhow::Result<()>) -> Result<ExitCode, String> {
+    match result {
+        Ok(()) => Ok(ExitCode::SUCCESS),
+        Err(e) if e.downcast_ref::<std::io::Error>().is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe) => Ok(ExitCode::SUCCESS),
+        Err(e) => Err(format!("{e:#}")),
+    }
+}
+
 fn main() -> ExitCode {
-    let result = match Cli::parse().command {
-        Command::Run { scene, out, checkpoint_every, restart, quiet, args } => run_command(scene, out, checkpoint_every, restart, quiet, args),
-        Command::Check { scene, args } => load_and_bind(&scene, &args).map(|(loaded, bound)| {
-            if !loaded.scene.scene.description.is_empty() {
-                println!("{}", loaded.scene.scene.description.trim());
-            }
-            println!(
-                "{}: {} components, {} connections, {} outputs; ok",
-                loaded.name,
-                bound.components.len(),
-                bound.links.len(),
-                bound.outputs.len()
-            );
-            ExitCode::SUCCESS
+    let cli = Cli::parse();
+    rundir::remove_stale_scratch();
+    let result = match cli.command {
+        Command::Run { scene, out, checkpoint_every, restart, overwrite, quiet, args } => {
+            run_command(RunArgs { scene, out, checkpoint_every, restart, overwrite, quiet }, args)
+        }
+        Command::Check { scene, args } => load_and_bind(&scene, &args).and_then(|(loaded, bound)| {
+            let description = loaded.scene.scene.description.trim();
+            let mut text = if description.is_empty() { String::new() } else { format!("{description}\n") };
+            text += &format!("{}: {} components, {} connections, {} outputs; ok\n", loaded.name, bound.components.len(), bound.links.len(), bound.outputs.len());
+            printed(std::io::stdout().write_all(text.as_bytes()).map_err(Into::into))
         }),
-        Command::Plot { dir } => plot::plot_series(&dir, &dir.join("series.svg")).map(|_| {
-            println!("{}", dir.join("series.svg").display());
-            ExitCode::SUCCESS
-        }),
-        Command::Info { fmu } => info::run(&fmu).map(|_| ExitCode::SUCCESS).map_err(|e| format!("{e:#}")),
-        Command::Demo(args) => demo::run(&args).map(|_| ExitCode::SUCCESS).map_err(|e| format!("{e:#}")),
+        Command::Plot { dir } => plot::plot_series(&dir, &dir.join("series.svg")).and_then(|_| printed(writeln!(std::io::stdout(), "{}", dir.join("series.svg").display()).map_err(Into::into))),
+        Command::Info { fmu } => printed(info::run(&fmu, &mut std::io::stdout().lock())),
+        Command::Demo(args) => printed(demo::run(&args)),
     };
     // The unpacked FMUs are private to this process.
     let _ = std::fs::remove_dir_all(scratch_dir());

@@ -1,17 +1,20 @@
 //! The run directory: `series.csv`, `coupling.csv`, `summary.json`, and the scene as run.
 //! The CSV files remember how many bytes they hold, so that a restart can cut them back to the
-//! last checkpoint and go on appending.
+//! last checkpoint and go on appending. They hold their rows until told to write them, so that
+//! the run writes both files at the same accepted step (a kill leaves them in step).
 
 use std::fs::{File, OpenOptions};
-use std::io::{BufWriter, Seek, SeekFrom, Write};
+use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
 pub struct CsvFile {
     path: PathBuf,
-    writer: BufWriter<File>,
-    /// Bytes written so far (header included).
+    file: File,
+    /// Rows not yet written to the file.
+    pending: Vec<u8>,
+    /// Bytes written so far (header included), pending ones too.
     pub len: u64,
 }
 
@@ -19,7 +22,7 @@ impl CsvFile {
     /// A new file with its header.
     pub fn create(path: &Path, header: &[String]) -> std::io::Result<CsvFile> {
         let file = File::create(path)?;
-        let mut f = CsvFile { path: path.to_path_buf(), writer: BufWriter::new(file), len: 0 };
+        let mut f = CsvFile { path: path.to_path_buf(), file, pending: Vec::new(), len: 0 };
         f.write_line(&header.join(","))?;
         Ok(f)
     }
@@ -36,14 +39,19 @@ impl CsvFile {
         }
         file.set_len(len)?;
         file.seek(SeekFrom::End(0))?;
-        Ok(CsvFile { path: path.to_path_buf(), writer: BufWriter::new(file), len })
+        Ok(CsvFile { path: path.to_path_buf(), file, pending: Vec::new(), len })
     }
 
     fn write_line(&mut self, line: &str) -> std::io::Result<()> {
-        self.writer.write_all(line.as_bytes())?;
-        self.writer.write_all(b"\n")?;
+        self.pending.extend_from_slice(line.as_bytes());
+        self.pending.push(b'\n');
         self.len += line.len() as u64 + 1;
         Ok(())
+    }
+
+    /// Bytes held, not yet written.
+    pub fn pending(&self) -> usize {
+        self.pending.len()
     }
 
     /// One row of numbers, each written so that it reads back to the same bits.
@@ -52,8 +60,17 @@ impl CsvFile {
         self.write_line(&line.join(","))
     }
 
+    /// Write the rows held.
     pub fn flush(&mut self) -> std::io::Result<()> {
-        self.writer.flush()
+        self.file.write_all(&self.pending)?;
+        self.pending.clear();
+        Ok(())
+    }
+
+    /// Write the rows held and wait until they are on the disk (before a checkpoint names the length).
+    pub fn sync(&mut self) -> std::io::Result<()> {
+        self.flush()?;
+        self.file.sync_data()
     }
 
     pub fn path(&self) -> &Path {
@@ -64,6 +81,8 @@ impl CsvFile {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Status {
+    /// Written at the start, so that a run killed before its end still says what it was.
+    Running,
     Ok,
     Diverged,
     Error,
@@ -92,11 +111,44 @@ pub struct Summary {
     pub time_in_master_s: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub restarted_from_step: Option<u64>,
+    /// While running: the CSV files' lengths when both were last written, after step `steps`.
+    /// A kill can cut a write short (the kernel stops between pages), so after a kill the
+    /// files hold whole rows up to these lengths and maybe part of a later write.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub written: Option<Written>,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Written {
+    pub series_bytes: u64,
+    pub coupling_bytes: u64,
 }
 
 impl Summary {
+    /// A run that has started and not yet ended.
+    pub fn running(scene: &str) -> Summary {
+        Summary {
+            scene: scene.to_string(),
+            status: Status::Running,
+            message: None,
+            scheme: String::new(),
+            steps: 0,
+            iterations_total: 0,
+            iterations_mean: 0.0,
+            unconverged_steps: 0,
+            wall_time_s: 0.0,
+            time_in_components_s: Vec::new(),
+            time_in_master_s: 0.0,
+            restarted_from_step: None,
+            written: None,
+        }
+    }
+
+    /// Replace `dir/summary.json` whole (through a rename: a kill never leaves half of one).
     pub fn write(&self, dir: &Path) -> std::io::Result<()> {
         let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
-        std::fs::write(dir.join("summary.json"), text + "\n")
+        let tmp = dir.join("summary.json.tmp");
+        std::fs::write(&tmp, text + "\n")?;
+        std::fs::rename(&tmp, dir.join("summary.json"))
     }
 }

@@ -7,26 +7,16 @@
 //! current interface iterate), the derivative that makes the input reach it at the end of the
 //! step (DESIGN.md time convention). Otherwise the input is held.
 
-use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use fmi::import::{CallError, FmuState, Slave};
 use serde::{Deserialize, Serialize};
 
 use crate::bind::{Bound, Link, Parameter};
-use crate::checkpoint;
 use crate::coupling::convergence::{measure, Field, FieldResidual};
 use crate::coupling::{aitken::Aitken, constant::Constant, iqn_ils::IqnIls, predictor::Predictor, Acceleration};
-use crate::output::{ComponentTime, CsvFile, Status, Summary};
+use crate::output::Status;
 use crate::scene::{AccelerationKind, LoadedScene, Mode, OnMaxIterations, Scheme};
-
-pub struct Options {
-    pub out_dir: PathBuf,
-    pub checkpoint_every: Option<u64>,
-    /// Continue from the checkpoint in `out_dir`.
-    pub restart: bool,
-    pub progress: bool,
-}
 
 /// Why a run stopped early.
 #[derive(Debug)]
@@ -36,7 +26,7 @@ pub struct Failure {
 }
 
 impl Failure {
-    fn error(message: String) -> Self {
+    pub(crate) fn error(message: String) -> Self {
         Failure { status: Status::Error, message }
     }
     fn diverged(message: String) -> Self {
@@ -74,6 +64,8 @@ pub(crate) struct MasterState {
     pub unconverged_steps: u64,
     pub series_len: u64,
     pub coupling_len: u64,
+    /// The scene and FMUs the checkpoint belongs to.
+    pub identity: crate::rundir::Identity,
 }
 
 /// Where in the run a call failed, for messages.
@@ -113,7 +105,7 @@ pub(crate) struct Runner {
     /// Links that carry the interface unknown, and their fields.
     interface: Vec<usize>,
     fields: Vec<Field>,
-    scheme: Scheme,
+    pub scheme: Scheme,
     mode: Mode,
     max_iterations: usize,
     on_max: OnMaxIterations,
@@ -557,146 +549,4 @@ fn topological(set: &[usize], links: &[Link]) -> Vec<usize> {
         order.push(remaining.remove(pick));
     }
     order
-}
-
-/// Run a bound scene to the end (or to its failure); every output file is flushed either way.
-pub fn run(loaded: &LoadedScene, bound: Bound, opts: &Options) -> Summary {
-    let started = Instant::now();
-    std::fs::create_dir_all(&opts.out_dir).ok();
-    let mut summary = Summary {
-        scene: loaded.name.clone(),
-        status: Status::Ok,
-        message: None,
-        scheme: String::new(),
-        steps: 0,
-        iterations_total: 0,
-        iterations_mean: 0.0,
-        unconverged_steps: 0,
-        wall_time_s: 0.0,
-        time_in_components_s: Vec::new(),
-        time_in_master_s: 0.0,
-        restarted_from_step: None,
-    };
-    let mut runner = match Runner::new(loaded, bound) {
-        Ok(r) => r,
-        Err(f) => {
-            summary.status = f.status;
-            summary.message = Some(f.message);
-            summary.wall_time_s = started.elapsed().as_secs_f64();
-            let _ = summary.write(&opts.out_dir);
-            return summary;
-        }
-    };
-    summary.scheme = runner.scheme_name();
-    let result = time_loop(&mut runner, loaded, opts, &mut summary);
-    if let Err(f) = result {
-        summary.status = f.status;
-        summary.message = Some(f.message);
-    }
-    // The standard's order: terminate every instance before it is freed.
-    for c in &mut runner.components {
-        let _ = c.slave.terminate();
-    }
-    summary.iterations_mean = if summary.steps > 0 { summary.iterations_total as f64 / summary.steps as f64 } else { 0.0 };
-    summary.wall_time_s = started.elapsed().as_secs_f64();
-    let in_components: f64 = runner.components.iter().map(|c| c.time.as_secs_f64()).sum();
-    summary.time_in_components_s = runner.components.iter().map(|c| ComponentTime { name: c.name.clone(), seconds: c.time.as_secs_f64() }).collect();
-    summary.time_in_master_s = (summary.wall_time_s - in_components).max(0.0);
-    let _ = summary.write(&opts.out_dir);
-    summary
-}
-
-fn io_failure(path: &Path, e: std::io::Error) -> Failure {
-    Failure::error(format!("cannot write {}: {e}", path.display()))
-}
-
-fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, summary: &mut Summary) -> Result<(), Failure> {
-    let dir = &opts.out_dir;
-    let (series_path, coupling_path) = (dir.join("series.csv"), dir.join("coupling.csv"));
-    let every = loaded.scene.output.every as u64;
-    let mut first_step = 0;
-    let (mut series, mut coupling) = if opts.restart {
-        let state = checkpoint::restore(runner, dir)?;
-        first_step = state.step;
-        summary.restarted_from_step = Some(state.step);
-        summary.iterations_total = state.iterations_total;
-        summary.unconverged_steps = state.unconverged_steps;
-        summary.steps = state.step;
-        (
-            CsvFile::resume(&series_path, state.series_len).map_err(|e| io_failure(&series_path, e))?,
-            CsvFile::resume(&coupling_path, state.coupling_len).map_err(|e| io_failure(&coupling_path, e))?,
-        )
-    } else {
-        std::fs::write(dir.join("scene.toml"), &loaded.text).map_err(|e| io_failure(dir, e))?;
-        let mut series = CsvFile::create(&series_path, &runner.output_header()).map_err(|e| io_failure(&series_path, e))?;
-        let mut row = Vec::new();
-        runner.output_row(0, runner.time_of_step(0), &mut row)?;
-        series.row(row.iter().copied()).map_err(|e| io_failure(&series_path, e))?;
-        (series, CsvFile::create(&coupling_path, &runner.coupling_header()).map_err(|e| io_failure(&coupling_path, e))?)
-    };
-    let bar = if opts.progress { indicatif::ProgressBar::new(runner.steps) } else { indicatif::ProgressBar::hidden() };
-    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {elapsed} (eta {eta}) {msg}").expect("valid template"));
-    bar.set_position(first_step);
-    let mut row = Vec::new();
-    let mut outcome = Ok(());
-    for k in first_step..runner.steps {
-        match runner.step(k) {
-            Ok((iterations, residuals, converged)) => {
-                summary.steps = k + 1;
-                summary.iterations_total += iterations as u64;
-                if !converged && runner.scheme == Scheme::Implicit {
-                    summary.unconverged_steps += 1;
-                }
-                let t = runner.time_of_step(k + 1);
-                let mut line = vec![t, iterations as f64];
-                line.extend(residuals.iter().flat_map(|r| [r.absolute, r.relative]));
-                if let Err(e) = coupling.row(line) {
-                    outcome = Err(io_failure(coupling.path(), e));
-                    break;
-                }
-                if (k + 1) % every == 0 || k + 1 == runner.steps {
-                    if let Err(f) = runner.output_row(k, t, &mut row) {
-                        outcome = Err(f);
-                        break;
-                    }
-                    if let Err(e) = series.row(row.iter().copied()) {
-                        outcome = Err(io_failure(series.path(), e));
-                        break;
-                    }
-                }
-                if let Some(n) = opts.checkpoint_every {
-                    if n > 0 && (k + 1) % n == 0 && k + 1 < runner.steps {
-                        let flushed = series.flush().and_then(|_| coupling.flush());
-                        if let Err(e) = flushed {
-                            outcome = Err(io_failure(dir, e));
-                            break;
-                        }
-                        let state = MasterState {
-                            step: k + 1,
-                            links_at_tc: runner.links.iter().map(|l| l.at_tc.clone()).collect(),
-                            predictor: runner.predictor.clone(),
-                            acceleration: runner.acceleration.clone(),
-                            iterations_total: summary.iterations_total,
-                            unconverged_steps: summary.unconverged_steps,
-                            series_len: series.len,
-                            coupling_len: coupling.len,
-                        };
-                        if let Err(f) = checkpoint::save(runner, dir, &state) {
-                            outcome = Err(f);
-                            break;
-                        }
-                    }
-                }
-                bar.inc(1);
-            }
-            Err(f) => {
-                outcome = Err(f);
-                break;
-            }
-        }
-    }
-    bar.finish_and_clear();
-    series.flush().map_err(|e| io_failure(series.path(), e))?;
-    coupling.flush().map_err(|e| io_failure(coupling.path(), e))?;
-    outcome
 }

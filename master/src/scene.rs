@@ -240,6 +240,10 @@ pub struct LoadedScene {
     /// The scene after `--set`, as written into the run directory.
     pub text: String,
     pub name: String,
+    /// The scene file the run started from. Relative `path =` entries and the folder of
+    /// components packaged per scene (`target/fmu/scenes/<stem>/`) follow it; a restart reads
+    /// the run directory's copy (`path`) but keeps the original's origin.
+    pub origin: PathBuf,
 }
 
 impl LoadedScene {
@@ -252,9 +256,14 @@ impl LoadedScene {
         SceneError { file: self.path.clone(), line: self.line_of(span), message }
     }
 
-    /// The folder relative paths in the scene start from.
+    /// The folder relative paths in the scene start from: the original scene's.
     pub fn dir(&self) -> &Path {
-        self.path.parent().unwrap_or(Path::new("."))
+        self.origin.parent().unwrap_or(Path::new("."))
+    }
+
+    /// The stem of the original scene file, which names its per-scene packaged components.
+    pub fn stem(&self) -> String {
+        self.origin.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
     }
 }
 
@@ -293,6 +302,15 @@ pub fn apply_overrides(text: &str, overrides: &[String], path: &Path) -> Result<
 
 /// Read a scene file, apply overrides, and parse it.
 pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene, SceneError> {
+    load_with_origin(path, overrides, path)
+}
+
+/// Read a run directory's copy of its scene (`copy`), as the scene file `origin` it was run from.
+pub fn load_copy(copy: &Path, origin: &Path) -> Result<LoadedScene, SceneError> {
+    load_with_origin(copy, &[], origin)
+}
+
+fn load_with_origin(path: &Path, overrides: &[String], origin: &Path) -> Result<LoadedScene, SceneError> {
     let original = std::fs::read_to_string(path)
         .map_err(|e| SceneError { file: path.to_path_buf(), line: None, message: format!("cannot read the scene: {e}") })?;
     let text = apply_overrides(&original, overrides, path)?;
@@ -304,8 +322,8 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<LoadedScene, SceneError
         .scene
         .name
         .clone()
-        .unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into()));
-    Ok(LoadedScene { scene, path: path.to_path_buf(), text, name })
+        .unwrap_or_else(|| origin.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into()));
+    Ok(LoadedScene { scene, path: path.to_path_buf(), text, name, origin: origin.to_path_buf() })
 }
 
 #[cfg(test)]

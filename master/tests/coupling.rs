@@ -143,7 +143,7 @@ fn restart_from_a_checkpoint_is_bitwise_identical() {
     // Pretend the run died after its last checkpoint (step 14): cut nothing, restart, compare.
     let restarted = dir.join("restarted");
     std::fs::create_dir_all(&restarted).unwrap();
-    for f in ["scene.toml", "series.csv", "coupling.csv"] {
+    for f in ["scene.toml", "origin.json", "series.csv", "coupling.csv"] {
         std::fs::copy(with_checkpoints.join(f), restarted.join(f)).unwrap();
     }
     copy_dir(&with_checkpoints.join("checkpoint"), &restarted.join("checkpoint"));

@@ -1,0 +1,214 @@
+//! One run from start to end: the time loop of a `Runner`, and the run directory it writes as
+//! it goes (DESIGN.md: run directories are records). `summary.json` says "running" from the
+//! start, the CSV files are written together at accepted steps, checkpoints replace each other
+//! safely, and a restart that cannot resume leaves the directory as it found it.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::bind::Bound;
+use crate::checkpoint;
+use crate::output::{ComponentTime, CsvFile, Status, Summary, Written};
+use crate::run::{Failure, MasterState, Runner};
+use crate::rundir::Identity;
+use crate::scene::{LoadedScene, Scheme};
+
+pub struct Options {
+    pub out_dir: PathBuf,
+    pub checkpoint_every: Option<u64>,
+    /// Continue from the checkpoint in `out_dir`.
+    pub restart: bool,
+    pub progress: bool,
+}
+
+/// Rows the two CSV files may hold (bytes) before both are written, at the same accepted step.
+const FLUSH_BYTES: usize = 1 << 16;
+
+fn io_failure(path: &Path, e: std::io::Error) -> Failure {
+    Failure::error(format!("cannot write {}: {e}", path.display()))
+}
+
+fn fail(summary: &mut Summary, f: Failure) {
+    summary.status = f.status;
+    summary.message = Some(f.message);
+}
+
+fn write_summary(summary: &Summary, dir: &Path) -> Result<(), String> {
+    summary.write(dir).map_err(|e| format!("cannot write {}: {e}", dir.join("summary.json").display()))
+}
+
+/// The standard's order: terminate every instance before it is freed.
+fn terminate(runner: &mut Runner) {
+    for c in &mut runner.components {
+        let _ = c.slave.terminate();
+    }
+}
+
+/// Run a bound scene to its end (or to its failure); every output file is flushed either way
+/// and the summary says how it ended. `Err` when the run could not start: a new run that cannot
+/// write its directory, or a restart that cannot resume (which changes nothing in the directory,
+/// its previous summary included).
+pub fn run(loaded: &LoadedScene, bound: Bound, opts: &Options) -> Result<Summary, String> {
+    let started = Instant::now();
+    let dir = &opts.out_dir;
+    let identity = Identity::of(loaded, &bound);
+    let mut summary = Summary::running(&loaded.name);
+    if !opts.restart {
+        let scene = dir.join("scene.toml");
+        std::fs::write(&scene, &loaded.text).map_err(|e| format!("cannot write {}: {e}", scene.display()))?;
+        write_summary(&summary, dir)?;
+    }
+    let mut runner = match Runner::new(loaded, bound) {
+        Ok(r) => Some(r),
+        Err(f) if opts.restart => return Err(f.message),
+        Err(f) => {
+            fail(&mut summary, f);
+            None
+        }
+    };
+    if let Some(runner) = runner.as_mut() {
+        summary.scheme = runner.scheme_name();
+        match open(runner, opts, &identity, &mut summary) {
+            Ok(files) => {
+                if opts.restart {
+                    if let Err(e) = write_summary(&summary, dir) {
+                        terminate(runner);
+                        return Err(e);
+                    }
+                }
+                if let Err(f) = time_loop(runner, loaded, opts, &identity, &mut summary, files) {
+                    fail(&mut summary, f);
+                }
+            }
+            Err(f) if opts.restart => {
+                terminate(runner);
+                return Err(f.message);
+            }
+            Err(f) => fail(&mut summary, f),
+        }
+        terminate(runner);
+        summary.time_in_components_s = runner.components.iter().map(|c| ComponentTime { name: c.name.clone(), seconds: c.time.as_secs_f64() }).collect();
+    }
+    if summary.status == Status::Running {
+        summary.status = Status::Ok;
+    }
+    summary.iterations_mean = if summary.steps > 0 { summary.iterations_total as f64 / summary.steps as f64 } else { 0.0 };
+    summary.wall_time_s = started.elapsed().as_secs_f64();
+    let in_components: f64 = summary.time_in_components_s.iter().map(|c| c.seconds).sum();
+    summary.time_in_master_s = (summary.wall_time_s - in_components).max(0.0);
+    write_summary(&summary, dir)?;
+    Ok(summary)
+}
+
+/// The CSV files, new (with their headers and the initial row) or, on a restart, cut back to
+/// the checkpoint the components were restored from.
+struct Files {
+    series: CsvFile,
+    coupling: CsvFile,
+    first_step: u64,
+}
+
+fn open(runner: &mut Runner, opts: &Options, identity: &Identity, summary: &mut Summary) -> Result<Files, Failure> {
+    let dir = &opts.out_dir;
+    let (series_path, coupling_path) = (dir.join("series.csv"), dir.join("coupling.csv"));
+    if opts.restart {
+        let state = checkpoint::restore(runner, dir, identity)?;
+        summary.restarted_from_step = Some(state.step);
+        summary.iterations_total = state.iterations_total;
+        summary.unconverged_steps = state.unconverged_steps;
+        summary.steps = state.step;
+        return Ok(Files {
+            series: CsvFile::resume(&series_path, state.series_len).map_err(|e| io_failure(&series_path, e))?,
+            coupling: CsvFile::resume(&coupling_path, state.coupling_len).map_err(|e| io_failure(&coupling_path, e))?,
+            first_step: state.step,
+        });
+    }
+    let mut series = CsvFile::create(&series_path, &runner.output_header()).map_err(|e| io_failure(&series_path, e))?;
+    let mut row = Vec::new();
+    runner.output_row(0, runner.time_of_step(0), &mut row)?;
+    series.row(row.iter().copied()).map_err(|e| io_failure(&series_path, e))?;
+    let coupling = CsvFile::create(&coupling_path, &runner.coupling_header()).map_err(|e| io_failure(&coupling_path, e))?;
+    Ok(Files { series, coupling, first_step: 0 })
+}
+
+fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity: &Identity, summary: &mut Summary, files: Files) -> Result<(), Failure> {
+    let dir = &opts.out_dir;
+    let Files { mut series, mut coupling, first_step } = files;
+    let every = loaded.scene.output.every as u64;
+    let bar = if opts.progress { indicatif::ProgressBar::new(runner.steps) } else { indicatif::ProgressBar::hidden() };
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {elapsed} (eta {eta}) {msg}").expect("valid template"));
+    bar.set_position(first_step);
+    let mut row = Vec::new();
+    let mut outcome = Ok(());
+    for k in first_step..runner.steps {
+        let (iterations, residuals, converged) = match runner.step(k) {
+            Ok(r) => r,
+            Err(f) => {
+                outcome = Err(f);
+                break;
+            }
+        };
+        summary.steps = k + 1;
+        summary.iterations_total += iterations as u64;
+        if !converged && runner.scheme == Scheme::Implicit {
+            summary.unconverged_steps += 1;
+        }
+        let t = runner.time_of_step(k + 1);
+        let mut line = vec![t, iterations as f64];
+        line.extend(residuals.iter().flat_map(|r| [r.absolute, r.relative]));
+        if let Err(e) = coupling.row(line) {
+            outcome = Err(io_failure(coupling.path(), e));
+            break;
+        }
+        if (k + 1) % every == 0 || k + 1 == runner.steps {
+            if let Err(f) = runner.output_row(k, t, &mut row) {
+                outcome = Err(f);
+                break;
+            }
+            if let Err(e) = series.row(row.iter().copied()) {
+                outcome = Err(io_failure(series.path(), e));
+                break;
+            }
+        }
+        let at_checkpoint = opts.checkpoint_every.is_some_and(|n| n > 0 && (k + 1) % n == 0 && k + 1 < runner.steps);
+        // Both files at once, after a whole accepted step, then the summary says where they
+        // are in step (the lengths to cut a kill's half-done write back to).
+        if at_checkpoint || series.pending() + coupling.pending() >= FLUSH_BYTES {
+            // Synced before a checkpoint: it names their lengths.
+            let written = if at_checkpoint { series.sync().and_then(|_| coupling.sync()) } else { series.flush().and_then(|_| coupling.flush()) };
+            if let Err(e) = written {
+                outcome = Err(io_failure(dir, e));
+                break;
+            }
+            summary.written = Some(Written { series_bytes: series.len, coupling_bytes: coupling.len });
+            if let Err(e) = summary.write(dir) {
+                outcome = Err(io_failure(&dir.join("summary.json"), e));
+                break;
+            }
+        }
+        if at_checkpoint {
+            let state = MasterState {
+                step: k + 1,
+                links_at_tc: runner.links.iter().map(|l| l.at_tc.clone()).collect(),
+                predictor: runner.predictor.clone(),
+                acceleration: runner.acceleration.clone(),
+                iterations_total: summary.iterations_total,
+                unconverged_steps: summary.unconverged_steps,
+                series_len: series.len,
+                coupling_len: coupling.len,
+                identity: identity.clone(),
+            };
+            if let Err(f) = checkpoint::save(runner, dir, &state) {
+                outcome = Err(f);
+                break;
+            }
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    series.flush().map_err(|e| io_failure(series.path(), e))?;
+    coupling.flush().map_err(|e| io_failure(coupling.path(), e))?;
+    // Whole files from here: the lengths only matter while running.
+    summary.written = None;
+    outcome
+}
