@@ -60,7 +60,8 @@ enum Task {
         report_only: bool,
     },
     /// Package the FMUs, then run a scene through the master:
-    /// cargo xtask run scenes/<name>.toml [--out DIR] [--set key=value ...]
+    /// cargo xtask run scenes/<name>.toml [--out DIR] [--set key=value ...]; without --out the
+    /// run replaces runs/<name>/.
     Run {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, required = true)]
         args: Vec<String>,
@@ -121,7 +122,8 @@ fn main() -> Result<()> {
                 package::package_all()?;
                 run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
                 for (scene, out) in ["scenes/aorta.toml", "scenes/aorta-nosupport.toml"].iter().zip(&runs) {
-                    run(Command::new(target_dir().join("release/master")).args(["run", scene, "--out"]).arg(out).arg("--fmu-dir").arg(target_dir().join("fmu")))?;
+                    // runs/aorta* are this task's own: each run replaces the one before.
+                    run(Command::new(target_dir().join("release/master")).args(["run", scene, "--overwrite", "--out"]).arg(out).arg("--fmu-dir").arg(target_dir().join("fmu")))?;
                 }
             }
             let py = test::venv()?;
@@ -136,7 +138,11 @@ fn main() -> Result<()> {
             if let Some(scene) = scene {
                 package::package_scene(&root().join(scene), &overrides)?;
             }
-            run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "run"]).args(args))
+            // Without --out the run goes to runs/<scene>/, this task's own folder, which each
+            // run replaces; a folder named with --out is the master's rule: new or empty, or --overwrite.
+            let own_dir = !args.iter().any(|a| a == "--out" || a.starts_with("--out=") || a == "--restart" || a.starts_with("--restart=") || a == "--overwrite");
+            let overwrite = own_dir.then_some("--overwrite");
+            run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "run"]).args(args).args(overwrite))
         }
         Task::Demo { args } => {
             package::package_all()?;
