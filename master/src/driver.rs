@@ -4,7 +4,7 @@
 //! safely, and a restart that cannot resume leaves the directory as it found it.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crate::bind::Bound;
 use crate::checkpoint;
@@ -21,8 +21,10 @@ pub struct Options {
     pub progress: bool,
 }
 
-/// Rows the two CSV files may hold (bytes) before both are written, at the same accepted step.
-const FLUSH_BYTES: usize = 1 << 16;
+/// The two CSV files are written, both at the same accepted step, when they hold this many
+/// bytes of rows or after this long: few writes in a fast run, fresh files in a slow one.
+const FLUSH_BYTES: usize = 1 << 20;
+const FLUSH_EVERY: Duration = Duration::from_secs(1);
 
 fn io_failure(path: &Path, e: std::io::Error) -> Failure {
     Failure::error(format!("cannot write {}: {e}", path.display()))
@@ -140,6 +142,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
     bar.set_position(first_step);
     let mut row = Vec::new();
     let mut outcome = Ok(());
+    let mut last_flush = Instant::now();
     for k in first_step..runner.steps {
         let (iterations, residuals, converged) = match runner.step(k) {
             Ok(r) => r,
@@ -173,7 +176,8 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
         let at_checkpoint = opts.checkpoint_every.is_some_and(|n| n > 0 && (k + 1) % n == 0 && k + 1 < runner.steps);
         // Both files at once, after a whole accepted step, then the summary says where they
         // are in step (the lengths to cut a kill's half-done write back to).
-        if at_checkpoint || series.pending() + coupling.pending() >= FLUSH_BYTES {
+        if at_checkpoint || series.pending() + coupling.pending() >= FLUSH_BYTES || last_flush.elapsed() >= FLUSH_EVERY {
+            last_flush = Instant::now();
             // Synced before a checkpoint: it names their lengths.
             let written = if at_checkpoint { series.sync().and_then(|_| coupling.sync()) } else { series.flush().and_then(|_| coupling.flush()) };
             if let Err(e) = written {

@@ -1,7 +1,8 @@
 //! The run directory: `series.csv`, `coupling.csv`, `summary.json`, and the scene as run.
 //! The CSV files remember how many bytes they hold, so that a restart can cut them back to the
 //! last checkpoint and go on appending. They hold their rows until told to write them, so that
-//! the run writes both files at the same accepted step (a kill leaves them in step).
+//! the run writes both files at the same accepted step (and records their lengths then, in
+//! the running summary: a kill can cut a write short).
 
 use std::fs::{File, OpenOptions};
 use std::io::{Seek, SeekFrom, Write};

@@ -198,9 +198,16 @@ fn a_killed_run_says_running_has_its_files_in_step_and_its_scratch_goes_at_the_n
     let tmp = dir.join("tmp");
     let out_dir = dir.join("run");
     let scene = root().join("scenes/windkessel-0d.toml");
-    let mut child = master_in(&tmp, &["run", scene.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--quiet"]).spawn().unwrap();
-    // Once some rows are written (the CSV files are written every 64 kB or so).
-    wait_for(&mut child, &out_dir.join("series.csv"), 100_000);
+    // 100 cycles, 10⁵ steps: the files are written every 1 MB of rows, many times before the end.
+    let args = ["run", scene.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--quiet", "--set", "time.stop=89.55223880597015"];
+    let mut child = master_in(&tmp, &args).spawn().unwrap();
+    // Killed just after the files were written once (the summary then says so): the worst
+    // moment, while they may be written again.
+    let start = Instant::now();
+    while !std::fs::read_to_string(out_dir.join("summary.json")).is_ok_and(|s| s.contains("\"written\"")) {
+        assert!(child.try_wait().unwrap().is_none() && start.elapsed() < Duration::from_secs(20), "the run never wrote its files");
+        std::thread::sleep(Duration::from_millis(1));
+    }
     child.kill().unwrap();
     child.wait().unwrap();
     // The summary says it was running, and where both files last were whole and in step (a
