@@ -119,6 +119,10 @@ fn open(runner: &mut Runner, opts: &Options, identity: &Identity, summary: &mut 
         summary.iterations_total = state.iterations_total;
         summary.unconverged_steps = state.unconverged_steps;
         summary.steps = state.step;
+        // Both checked before either is cut: a restart that cannot resume changes nothing.
+        for (path, len) in [(&series_path, state.series_len), (&coupling_path, state.coupling_len)] {
+            CsvFile::check_resumable(path, len).map_err(|e| Failure::error(format!("cannot resume {}: {e}", path.display())))?;
+        }
         return Ok(Files {
             series: CsvFile::resume(&series_path, state.series_len).map_err(|e| io_failure(&series_path, e))?,
             coupling: CsvFile::resume(&coupling_path, state.coupling_len).map_err(|e| io_failure(&coupling_path, e))?,

@@ -28,16 +28,22 @@ impl CsvFile {
         Ok(f)
     }
 
-    /// An existing file cut back to `len` bytes, to append to.
-    pub fn resume(path: &Path, len: u64) -> std::io::Result<CsvFile> {
-        let mut file = OpenOptions::new().read(true).write(true).open(path)?;
-        let actual = file.metadata()?.len();
+    /// Whether the file holds at least the `len` bytes a checkpoint names.
+    pub fn check_resumable(path: &Path, len: u64) -> std::io::Result<()> {
+        let actual = std::fs::metadata(path)?.len();
         if actual < len {
             return Err(std::io::Error::other(format!(
                 "{} has {actual} bytes but the checkpoint expects at least {len}; was it edited?",
                 path.display()
             )));
         }
+        Ok(())
+    }
+
+    /// An existing file cut back to `len` bytes, to append to.
+    pub fn resume(path: &Path, len: u64) -> std::io::Result<CsvFile> {
+        Self::check_resumable(path, len)?;
+        let mut file = OpenOptions::new().read(true).write(true).open(path)?;
         file.set_len(len)?;
         file.seek(SeekFrom::End(0))?;
         Ok(CsvFile { path: path.to_path_buf(), file, pending: Vec::new(), len })

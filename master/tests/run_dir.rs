@@ -183,13 +183,21 @@ fn a_restart_refuses_a_checkpoint_of_another_scene_and_keeps_the_summary() {
     assert!(run(&scene, &out_dir, &["--checkpoint-every", "4"]).status.success());
     let before = read(&out_dir, "summary.json");
     let copy = out_dir.join("scene.toml");
-    let text = std::fs::read_to_string(&copy).unwrap().replace("g = 0.3", "g = 0.4");
-    std::fs::write(&copy, text).unwrap();
+    let original = std::fs::read_to_string(&copy).unwrap();
+    std::fs::write(&copy, original.replace("g = 0.3", "g = 0.4")).unwrap();
     let out = master(&["run", "--restart", out_dir.to_str().unwrap(), "--quiet"]);
     assert_eq!(out.status.code(), Some(1));
     let err = stderr(&out);
     assert!(err.contains("does not belong to this run: it was written for another scene"), "{err}");
     assert_eq!(read(&out_dir, "summary.json"), before);
+
+    // A coupling.csv shorter than the checkpoint says: refused before series.csv is cut.
+    std::fs::write(&copy, original).unwrap();
+    let series = read(&out_dir, "series.csv");
+    std::fs::write(out_dir.join("coupling.csv"), "time\n").unwrap();
+    let out = master(&["run", "--restart", out_dir.to_str().unwrap(), "--quiet"]);
+    assert!(!out.status.success() && stderr(&out).contains("was it edited?"), "{}", stderr(&out));
+    assert_eq!((read(&out_dir, "series.csv"), read(&out_dir, "summary.json")), (series, before));
 }
 
 #[test]
