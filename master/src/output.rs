@@ -20,11 +20,13 @@ pub struct CsvFile {
 }
 
 impl CsvFile {
-    /// A new file with its header.
+    /// A new file with its header, written at once (a run that fails at its first row still
+    /// leaves the columns).
     pub fn create(path: &Path, header: &[String]) -> std::io::Result<CsvFile> {
         let file = File::create(path)?;
         let mut f = CsvFile { path: path.to_path_buf(), file, pending: Vec::new(), len: 0 };
         f.write_line(&header.join(","))?;
+        f.flush()?;
         Ok(f)
     }
 
