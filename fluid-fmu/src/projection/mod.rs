@@ -49,6 +49,11 @@ use crate::three_d::{Boundaries, NsParams, NsState, Point};
 /// Entries per neighbour in the reaction store.
 const STRIDE: usize = 5;
 
+/// How far a subiteration's pressure solve reduces its initial residual at least. On the
+/// coupled tube at 54k nodes, 1e-3 against 0 (the fresh step's absolute residual only) took
+/// 7.4 instead of 11.2 CG iterations per subiteration at the same coupling iterations.
+const SUBITERATION_REDUCTION: f64 = 1e-3;
+
 /// Timings and counters of the last step, for benchmarks and tests.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct ProjectionTimes {
@@ -359,11 +364,12 @@ impl Projection {
             }
         }
         let start = std::time::Instant::now();
-        // A repeated step solves to the absolute residual its fresh step reached: relative to
-        // its own initial residual it would redo the fresh step's work in every subiteration,
-        // however little the wall's velocity changed.
+        // A repeated step (a subiteration) solves its change to SUBITERATION_REDUCTION, or to
+        // the absolute residual its fresh step reached once that is looser: the early
+        // subiterations' large changes need no more (the coupling's own residual is then of
+        // their size), and the last ones are as accurate as the fresh step.
         let tolerance = match reuse {
-            true => Tolerance { relative: 0.0, absolute: self.pressure_threshold, ..self.pressure_tolerance },
+            true => Tolerance { relative: SUBITERATION_REDUCTION, absolute: self.pressure_threshold, ..self.pressure_tolerance },
             false => self.pressure_tolerance,
         };
         let pressure_iterations = match self.solve_pressure(given, pressures, &tolerance) {
