@@ -131,19 +131,19 @@ pub unsafe fn instantiate<M: Model>(
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
+    if functions.is_null() {
+        return std::ptr::null_mut();
+    }
+    // SAFETY: non-null, points to the master's callback struct (FMI contract).
+    let callbacks = unsafe { *functions };
+    // SAFETY: FMI contract for C strings.
+    let name = unsafe { text(instance_name) }.unwrap_or_default();
+    let cname = CString::new(name.clone()).unwrap_or_default();
+    let fail = |message: String| {
+        log_to(callbacks.logger, callbacks.componentEnvironment, &cname, true, fmi2Status::ERROR, LOG_CATEGORIES[1].0, &format!("fmi2Instantiate: {message}"));
+        std::ptr::null_mut()
+    };
     let made = catch_unwind(AssertUnwindSafe(|| {
-        if functions.is_null() {
-            return std::ptr::null_mut();
-        }
-        // SAFETY: non-null, points to the master's callback struct (FMI contract).
-        let callbacks = unsafe { *functions };
-        // SAFETY: FMI contract for C strings.
-        let name = unsafe { text(instance_name) }.unwrap_or_default();
-        let cname = CString::new(name.clone()).unwrap_or_default();
-        let fail = |message: String| {
-            log_to(callbacks.logger, callbacks.componentEnvironment, &cname, true, fmi2Status::ERROR, LOG_CATEGORIES[1].0, &format!("fmi2Instantiate: {message}"));
-            std::ptr::null_mut()
-        };
         if instance_name.is_null() || name.is_empty() {
             return fail("instanceName is NULL or empty".into());
         }
@@ -176,7 +176,8 @@ pub unsafe fn instantiate<M: Model>(
         inst.log(Category::Events, &format!("instantiated '{}' ({})", name, M::info().model_identifier));
         Box::into_raw(Box::new(inst)) as fmi2Component
     }));
-    made.unwrap_or(std::ptr::null_mut())
+    // A panic here is a bug of ours; the master still learns why it got NULL.
+    made.unwrap_or_else(|payload| fail(format!("panic while instantiating: {}", panic_message(&*payload))))
 }
 
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {

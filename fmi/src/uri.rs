@@ -46,8 +46,10 @@ pub fn resource_path(uri: &str) -> Result<PathBuf, UriError> {
     Ok(PathBuf::from(OsString::from_vec(percent_decode(path_part, uri)?)))
 }
 
+/// `s` without an ASCII `prefix` matched case-insensitively. `get` rather than indexing: the
+/// location is the master's text, and its first bytes may be part of a multi-byte character.
 fn strip_prefix_ignore_case<'a>(s: &'a str, prefix: &str) -> Option<&'a str> {
-    (s.len() >= prefix.len() && s[..prefix.len()].eq_ignore_ascii_case(prefix)).then(|| &s[prefix.len()..])
+    s.get(..prefix.len()).filter(|head| head.eq_ignore_ascii_case(prefix)).map(|_| &s[prefix.len()..])
 }
 
 fn percent_decode(s: &str, uri: &str) -> Result<Vec<u8>, UriError> {
@@ -92,5 +94,14 @@ mod tests {
         assert!(resource_path("file://server/share").unwrap_err().0.contains("host 'server'"));
         assert!(resource_path("file:///a%2").unwrap_err().0.contains("percent-escape"));
         assert!(resource_path("file:relative").unwrap_err().0.contains("absolute"));
+    }
+
+    #[test]
+    fn non_ascii_locations_are_errors_that_name_them_not_panics() {
+        for uri in ["ééé/x", "é", "fi€", "file:ééé", "file://hôte/x"] {
+            let e = resource_path(uri).unwrap_err();
+            assert!(e.0.contains(uri), "{uri}: {e}");
+        }
+        assert_eq!(resource_path("file:///tmp/é").unwrap(), PathBuf::from("/tmp/é"));
     }
 }
