@@ -28,7 +28,7 @@ fn wave_speed(nodes: usize, dt: f64, g: f64) -> (f64, usize) {
             wall.state = saved.0.clone();
             fluid.state = saved.1.clone();
             fluid.step(&a0, &x, Inlet::Pressure { start: pulse(t), end: pulse(t + dt) }, Outlet { start: p_out, end: p_out, dp_dq: r_out }, dt).unwrap();
-            wall.step(&p0, &fluid.state.p, dt);
+            wall.step(&p0, &fluid.state.p, dt).unwrap();
             let xt: Vec<f64> = (0..nodes).map(|i| wall.area(i)).collect();
             let r: Vec<f64> = xt.iter().zip(&x).map(|(a, b)| a - b).collect();
             let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt() / xt.iter().map(|v| v * v).sum::<f64>().sqrt();

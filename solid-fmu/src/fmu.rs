@@ -209,7 +209,9 @@ impl Model for RingFmu {
         if self.tube_law {
             self.wall.step_tube_law(&self.p_end, step.h);
         } else {
-            self.wall.step(&self.p_start, &self.p_end, step.h);
+            self.wall
+                .step(&self.p_start, &self.p_end, step.h)
+                .map_err(|e| ModelError::Input { name: "communicationStepSize".into(), message: e.to_string() })?;
         }
         self.write_outputs(v, io);
         Ok(())

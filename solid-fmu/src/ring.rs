@@ -69,6 +69,24 @@ pub struct RingState {
     pub velocity: Vec<f64>,
 }
 
+/// Why a step was refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepError {
+    /// Δt (s) is outside the range [min, max] in which the step matrix is finite.
+    StepSize { dt: f64, min: f64, max: f64 },
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepError::StepSize { dt, min, max } => {
+                write!(f, "step size {dt:e} s is outside the range [{min:e}, {max:e}] s in which the ring wall's step matrix is finite")
+            }
+        }
+    }
+}
+impl std::error::Error for StepError {}
+
 pub struct RingWall {
     pub params: RingParams,
     pub support: Support,
@@ -123,9 +141,24 @@ impl RingWall {
         y
     }
 
-    fn factorize(&mut self, dt: f64) {
+    /// The step sizes for which the step matrix M/Δt + C/2 + Δt K/4 and the right-hand side
+    /// stay finite, with a margin of 1e3 against overflow (s). Outside this range a step is
+    /// refused; inside it the velocity form keeps full precision however small Δt is.
+    pub fn step_range(&self) -> (f64, f64) {
+        let n = self.nodes();
+        let mass = (0..n).map(|i| self.params.rho_s * self.params.h * self.weight[i]).fold(0.0, f64::max);
+        let stiffness = (0..n).map(|i| self.stiffness(i).0 + 2.0 * self.stiffness(i).1).fold(0.0, f64::max);
+        let margin = 1e3;
+        (margin * mass / f64::MAX, f64::MAX / (margin * stiffness.max(f64::MIN_POSITIVE)))
+    }
+
+    fn factorize(&mut self, dt: f64) -> Result<(), StepError> {
         if matches!(&self.factor, Some((d, _)) if *d == dt) {
-            return;
+            return Ok(());
+        }
+        let (min, max) = self.step_range();
+        if !(min..=max).contains(&dt) {
+            return Err(StepError::StepSize { dt, min, max });
         }
         let n = self.nodes();
         let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -133,37 +166,44 @@ impl RingWall {
             let m = self.params.rho_s * self.params.h * self.weight[i];
             let damping = self.support.c_s[i] * self.weight[i];
             let (diag, coupling) = self.stiffness(i);
-            b[i] = 2.0 * m / (dt * dt) + damping / dt + diag / 2.0;
+            b[i] = m / dt + damping / 2.0 + dt * diag / 4.0;
             if i > 0 {
-                a[i] = -coupling / 2.0;
+                a[i] = -dt * coupling / 4.0;
             }
             if i + 1 < n {
-                c[i] = -coupling / 2.0;
+                c[i] = -dt * coupling / 4.0;
             }
         }
-        let f = Tridiagonal::factorize(&a, &b, &c).expect("the step matrix is diagonally dominant");
+        // Diagonally dominant for every Δt in range (K is, M and C are diagonal).
+        let f = Tridiagonal::factorize(&a, &b, &c).ok_or(StepError::StepSize { dt, min, max })?;
         self.factor = Some((dt, f));
+        Ok(())
     }
 
     /// One step of length dt with the pressure at the start and at the end of the step.
-    pub fn step(&mut self, p_start: &[f64], p_end: &[f64], dt: f64) {
-        self.factorize(dt);
+    ///
+    /// The unknown is the end velocity v1 (as in the membrane): with η1 = η0 + Δt/2 (v0 + v1),
+    /// (M/Δt + C/2 + Δt K/4) v1 = f_mid + (M/Δt − C/2 − Δt K/4) v0 − K η0. Solving for η1
+    /// instead loses the displacement's change to round-off once Δt |v| ≪ ε |η|.
+    pub fn step(&mut self, p_start: &[f64], p_end: &[f64], dt: f64) -> Result<(), StepError> {
+        self.factorize(dt)?;
         let n = self.nodes();
         let mut rhs = std::mem::take(&mut self.rhs);
         for i in 0..n {
             let m = self.params.rho_s * self.params.h * self.weight[i];
             let damping = self.support.c_s[i] * self.weight[i];
-            let (eta, v) = (self.state.eta[i], self.state.velocity[i]);
+            let (eta, v) = (&self.state.eta, &self.state.velocity);
             let load = (0.5 * (p_start[i] + p_end[i]) - self.support.p0[i]) * self.weight[i];
-            rhs[i] = load + (2.0 * m / (dt * dt) + damping / dt) * eta + 2.0 * m / dt * v - 0.5 * self.k_times(i, &self.state.eta);
+            rhs[i] = load + (m / dt - damping / 2.0) * v[i] - self.k_times(i, eta) - dt / 4.0 * self.k_times(i, v);
         }
         self.factor.as_ref().expect("factorized above").1.solve(&mut rhs);
         for i in 0..n {
-            let new = rhs[i];
-            self.state.velocity[i] = 2.0 * (new - self.state.eta[i]) / dt - self.state.velocity[i];
-            self.state.eta[i] = new;
+            let v1 = rhs[i];
+            self.state.eta[i] += 0.5 * dt * (self.state.velocity[i] + v1);
+            self.state.velocity[i] = v1;
         }
         self.rhs = rhs;
+        Ok(())
     }
 
     /// Lumen area π (R0 + η)² at node i (cm²).
@@ -214,7 +254,7 @@ mod tests {
             let mut w = RingWall::new(p, &AxialGrid::new(n, 5.0, vec![]).unwrap(), uniform(n, k_s, 2e4));
             let load = vec![1.3332e4; n];
             for _ in 0..4000 {
-                w.step(&load, &load, 1e-4);
+                w.step(&load, &load, 1e-4).unwrap();
             }
             let expected = 1.3332e4 / (p.hoop_stiffness() + k_s);
             eprintln!("static inflation, k_s = {k_s:e}: eta = {:.6e}, Laplace {expected:.6e}", w.state.eta[n / 2]);
@@ -243,7 +283,7 @@ mod tests {
         let mut prev = w.state.eta[0];
         let mut prev_v = w.state.velocity[0];
         while crossings.len() < 11 {
-            w.step(&zero, &zero, dt);
+            w.step(&zero, &zero, dt).unwrap();
             t += dt;
             let (eta, v) = (w.state.eta[0], w.state.velocity[0]);
             if prev > 0.0 && eta <= 0.0 || prev < 0.0 && eta >= 0.0 {
@@ -267,6 +307,29 @@ mod tests {
     }
 
     #[test]
+    fn tiny_steps_keep_full_precision_and_steps_out_of_range_are_refused_with_the_range() {
+        let n = 5;
+        let mut w = RingWall::new(RingParams::default(), &AxialGrid::new(n, 5.0, vec![]).unwrap(), uniform(n, 1e6, 40.0));
+        w.state.eta = vec![1e-3; n];
+        w.state.velocity = vec![2.0; n];
+        let zero = vec![0.0; n];
+        // Δt = 1e-160 once overflowed 2 m/Δt² (a panic in the factorization); the change of η
+        // is now Δt v to round-off, and the velocity barely moves.
+        w.step(&zero, &zero, 1e-160).unwrap();
+        assert_eq!(w.state.eta[2], 1e-3, "η moves by 2e-160, below its ulp");
+        assert!((w.state.velocity[2] - 2.0).abs() < 1e-12, "{}", w.state.velocity[2]);
+        let (min, max) = w.step_range();
+        assert!(min < 1e-300 && max > 1e290, "[{min:e}, {max:e}]");
+        for dt in [1e-320, 1e307] {
+            let e = w.step(&zero, &zero, dt).unwrap_err();
+            assert_eq!(e, StepError::StepSize { dt, min, max });
+            let text = e.to_string();
+            assert!(text.contains(&format!("{dt:e}")) && text.contains(&format!("[{min:e}, {max:e}]")), "{text}");
+        }
+        assert!(w.state.eta.iter().chain(&w.state.velocity).all(|x| x.is_finite()), "a refused step changes nothing");
+    }
+
+    #[test]
     fn the_tube_law_gives_the_area_of_its_formula() {
         let p = RingParams { r0: 1.0 / std::f64::consts::PI.sqrt(), h: 1.0, e: 1e4, ..RingParams::default() };
         let mut w = RingWall::new(p, &AxialGrid::new(2, 10.0, vec![]).unwrap(), uniform(2, 0.0, 0.0));
@@ -284,7 +347,7 @@ mod tests {
         let mut load = vec![0.0; n];
         load[20] = 1e4;
         for _ in 0..3000 {
-            w.step(&load, &load, 1e-4);
+            w.step(&load, &load, 1e-4).unwrap();
         }
         assert!(w.state.eta[19] > 0.0 && w.state.eta[19] < w.state.eta[20]);
         assert!((w.state.eta[19] - w.state.eta[21]).abs() < 1e-12, "symmetric");
