@@ -7,7 +7,7 @@
 
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, VariableTable};
 use fmi::model_description::ModelInfo;
-use fmi::{Context, Io, Model, ModelError, Step};
+use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
 
 use crate::one_d::{Fluid1d, FluidParams, FluidState, Inlet, Outlet};
 
@@ -175,6 +175,13 @@ impl Model for Fluid1dFmu {
 
     fn save(&self) -> FluidState {
         self.fluid.state.clone()
+    }
+
+    fn check_state(&self, s: &FluidState) -> Result<(), ModelError> {
+        let now = &self.fluid.state;
+        check_state_vector("q", &s.q, now.q.len())?;
+        check_state_vector("p", &s.p, now.p.len())?;
+        check_state_vector("p_mid", &s.p_mid, now.p_mid.len())
     }
 
     fn restore(&mut self, s: &FluidState) {

@@ -10,7 +10,7 @@
 
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
 use fmi::model_description::ModelInfo;
-use fmi::{Context, Io, Model, ModelError, Step};
+use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
 use mesh::geometry::TubeGeometry;
 use mesh::tube::TubeMesh;
 use mesh::vtu::{self, Cells, Field, Snapshots};
@@ -397,6 +397,22 @@ impl Model for Fluid3dFmu {
 
     fn save(&self) -> Fluid3dState {
         Fluid3dState { ns: self.ns.state().clone(), snapshots: self.snapshots.written }
+    }
+
+    fn check_state(&self, s: &Fluid3dState) -> Result<(), ModelError> {
+        let (now, ns) = (self.ns.state(), &s.ns);
+        check_state_vector("u", ns.u.as_flattened(), 3 * now.u.len())?;
+        check_state_vector("u_old", ns.u_old.as_flattened(), 3 * now.u_old.len())?;
+        check_state_vector("p", &ns.p, now.p.len())?;
+        check_state_vector("reaction", ns.reaction.as_flattened(), 3 * now.reaction.len())?;
+        // A state without flows (the monolithic scheme's, or an older one) starts them afresh.
+        if !ns.flows.is_empty() {
+            check_state_vector("flows", &ns.flows, now.flows.len())?;
+        }
+        match ns.dt_old {
+            Some(dt) if !(dt > 0.0 && dt.is_finite()) => Err(ModelError::State(format!("the last step length {dt} is not positive and finite"))),
+            _ => Ok(()),
+        }
     }
 
     fn restore(&mut self, s: &Fluid3dState) {

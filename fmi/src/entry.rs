@@ -8,7 +8,9 @@
 //! # Safety
 //! Every `unsafe fn` here has the contract of the FMI function it implements: pointer
 //! arguments are NULL or valid for the lengths the standard gives, and a component pointer
-//! was returned by `fmi2Instantiate` of the same library and not yet freed.
+//! was returned by `fmi2Instantiate` of the same library and not yet freed. That contract is
+//! the one [`guarded`], [`get_values`] and [`set_values`] require, so the entry points call
+//! them directly.
 
 use std::ffi::{CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -17,8 +19,9 @@ use model_description::table::RealVar;
 use model_description::{BaseType, Causality, Variability, LOG_CATEGORIES};
 
 use crate::ffi::*;
-use crate::instance::{log_to, CallResult, Category, Failure, Instance, Snapshot, SnapshotBox, MAGIC, SNAPSHOT_MAGIC};
+use crate::instance::{log_to, CallResult, Category, Failure, Instance, MAGIC};
 use crate::model::{Context, Model, Step};
+use crate::snapshot::{decode, encode, Snapshot, SnapshotBox, SNAPSHOT_MAGIC};
 use crate::state::{FsmState, Func};
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
@@ -33,16 +36,24 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 
 /// Run `body` on the instance behind `c` if `func` is allowed in its state; log and map
 /// failures and panics to their status.
-fn guarded<M: Model>(c: fmi2Component, func: Func, body: impl FnOnce(&mut Instance<M>) -> CallResult) -> fmi2Status {
-    if c.is_null() {
+///
+/// # Safety
+/// `c` is NULL or a component returned by `instantiate::<M>` of this library and not yet freed
+/// (the FMI contract). NULL and a wrong magic number are refused before the instance is
+/// touched; the magic check is a best effort against stray pointers, not a guarantee.
+unsafe fn guarded<M: Model>(c: fmi2Component, func: Func, body: impl FnOnce(&mut Instance<M>) -> CallResult) -> fmi2Status {
+    let p = c as *mut Instance<M>;
+    if p.is_null() {
         return fmi2Status::ERROR;
     }
-    // SAFETY: a non-null component was created by `instantiate::<M>` of this library as a
-    // boxed Instance<M> (the contract above); the magic number catches most stray pointers.
-    let inst = unsafe { &mut *(c as *mut Instance<M>) };
-    if inst.magic != MAGIC {
+    // SAFETY: non-null, so by the contract above it points to a boxed Instance<M>. Only the
+    // magic field is read, through the raw pointer, before any reference to the instance exists.
+    if unsafe { std::ptr::addr_of!((*p).magic).read() } != MAGIC {
         return fmi2Status::ERROR;
     }
+    // SAFETY: a live instance of this library (the magic matched); the master does not call
+    // one instance from two threads at once (FMI contract), so this reference is exclusive.
+    let inst = unsafe { &mut *p };
     if !func.allowed_in(inst.state) {
         inst.log(
             Category::Error,
@@ -272,6 +283,7 @@ pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
         inst.dirty = true;
         inst.start_time = 0.0;
         inst.time = 0.0;
+        inst.last_step = 0.0;
         inst.state = FsmState::Instantiated;
         inst.log(Category::Events, "reset to the instantiated state with start values");
         Ok(fmi2Status::OK)
@@ -293,13 +305,18 @@ fn refresh_outputs<M: Model>(inst: &mut Instance<M>) -> Result<(), Failure> {
                 m.write_outputs(&inst.vars, &mut inst.io);
             }
             inst.dirty = false;
+            inst.check_outputs(&format!("from the inputs set at t = {}", inst.time))?;
         }
         _ => {}
     }
     Ok(())
 }
 
-fn get_values<M: Model, T>(
+/// The getters' common body: check the value references, refresh the outputs, read.
+///
+/// # Safety
+/// `c` as for [`guarded`]; `vr` and `out` are NULL or valid for `n` elements (FMI contract).
+unsafe fn get_values<M: Model, T>(
     c: fmi2Component,
     func: Func,
     t: BaseType,
@@ -364,7 +381,11 @@ fn check_settable<M: Model>(inst: &Instance<M>, t: BaseType, vr: u32) -> Result<
     }
 }
 
-fn set_values<M: Model, T: Copy>(
+/// The setters' common body: check every value reference and value, then write them all.
+///
+/// # Safety
+/// `c` as for [`guarded`]; `vr` and `values` are NULL or valid for `n` elements (FMI contract).
+unsafe fn set_values<M: Model, T: Copy>(
     c: fmi2Component,
     func: Func,
     t: BaseType,
@@ -432,13 +453,15 @@ pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const fmi2ValueReferen
 
 unsafe fn snapshot_ref<'a, M: Model>(state: fmi2FMUstate) -> Result<&'a mut SnapshotBox<M>, Failure> {
     null(state, "FMUstate")?;
+    let p = state as *mut SnapshotBox<M>;
     // SAFETY: non-null FMU states are created by get_fmu_state/de_serialize of this library
-    // (FMI contract); the magic number catches most stray pointers.
-    let b = unsafe { &mut *(state as *mut SnapshotBox<M>) };
-    if b.magic != SNAPSHOT_MAGIC {
+    // (FMI contract). Only the magic is read, through the raw pointer, before a reference is
+    // made; it catches most stray pointers.
+    if unsafe { std::ptr::addr_of!((*p).magic).read() } != SNAPSHOT_MAGIC {
         return Err(Failure::error("FMUstate does not point to a state made by this FMU (freed already?)"));
     }
-    Ok(b)
+    // SAFETY: a live state of this library (the magic matched), not used elsewhere during the call.
+    Ok(unsafe { &mut *p })
 }
 
 fn store_snapshot<M: Model>(slot: *mut fmi2FMUstate, snapshot: Snapshot<M>) -> Result<(), Failure> {
@@ -492,10 +515,6 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
     })
 }
 
-fn encode<M: Model>(s: &Snapshot<M>) -> Result<Vec<u8>, Failure> {
-    bincode::serialize(s).map_err(|e| Failure::error(format!("cannot serialize the FMU state: {e}")))
-}
-
 pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
     guarded::<M>(c, Func::SerializedFMUstateSize, |_| {
         null(size, "size*")?;
@@ -529,14 +548,7 @@ pub unsafe fn de_serialize_fmu_state<M: Model>(c: fmi2Component, bytes: *const f
     guarded::<M>(c, Func::DeSerializeFMUstate, |inst| {
         // SAFETY: FMI contract (size bytes).
         let data = unsafe { slice(bytes as *const u8, size, "serializedState[]") }?;
-        // The GUID comes first, so that a state of another model is named as such.
-        let guid: String = bincode::deserialize(data)
-            .map_err(|e| Failure::error(format!("the serialized FMU state is not one of this project's models ({e})")))?;
-        if guid != inst.guid {
-            return Err(Failure::error(format!("the serialized FMU state belongs to GUID {guid}, not {}", inst.guid)));
-        }
-        let s: Snapshot<M> = bincode::deserialize(data)
-            .map_err(|e| Failure::error(format!("the serialized FMU state is not one of this model ({e})")))?;
+        let s = decode(inst, data)?;
         store_snapshot(state, s)?;
         Ok(fmi2Status::OK)
     })
@@ -636,11 +648,20 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, tc: f64, h: f64, _no_set_prior
         if !(h > 0.0 && h.is_finite()) {
             return Err(Failure::error(format!("communicationStepSize = {h}: it must be positive and finite")));
         }
-        let tolerance = 1e-9 * (1.0 + inst.time.abs()) + 1e-6 * h;
+        // tc may differ from the FMU's time by the round-off of the master's own time keeping
+        // (t0 + k h against a running sum): a part in 1e9 of the time and of the last step.
+        // Never of the new h: a large h must not widen the window for a wrong tc.
+        let tolerance = 1e-9 * (inst.time.abs() + inst.last_step);
         if !tc.is_finite() || (tc - inst.time).abs() > tolerance {
             return Err(Failure::error(format!(
-                "currentCommunicationPoint = {tc}, but the FMU is at t = {}; restore an earlier FMU state to step from another time",
+                "currentCommunicationPoint = {tc}, but the FMU is at t = {} (tolerance {tolerance:e}); restore an earlier FMU state to step from another time",
                 inst.time
+            )));
+        }
+        let end = tc + h;
+        if !end.is_finite() || end == tc {
+            return Err(Failure::error(format!(
+                "communicationStepSize = {h} from t = {tc} ends at t = {end}: the step must move time to a finite later value"
             )));
         }
         if inst.logging(Category::Calls) {
@@ -648,19 +669,14 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, tc: f64, h: f64, _no_set_prior
         }
         let model = inst.model.as_mut().ok_or_else(|| Failure::error("the model is not initialized"))?;
         model.do_step(&inst.vars, &mut inst.io, Step { tc, h })?;
-        for &vr in &inst.real_outputs {
-            let x = inst.io.reals[vr as usize];
-            if !x.is_finite() {
-                let name = &inst.table.get(BaseType::Real, vr).expect("declared").name;
-                return Err(Failure::error(format!("output '{name}' became {x} in the step from t = {tc} to {}", tc + h)));
-            }
-        }
+        inst.check_outputs(&format!("in the step from t = {tc} to {end}"))?;
         // Inputs now hold their value at the new communication point.
         for &vr in &inst.real_inputs {
             let k = vr as usize;
             inst.io.reals[k] += h * inst.io.real_slopes[k];
         }
-        inst.time = tc + h;
+        inst.time = end;
+        inst.last_step = h;
         inst.dirty = false;
         Ok(fmi2Status::OK)
     })

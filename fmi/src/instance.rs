@@ -6,7 +6,6 @@ use std::ffi::CString;
 
 use model_description::table::{Range, Value, VariableTable};
 use model_description::{BaseType, Causality, LOG_CATEGORIES};
-use serde::{Deserialize, Serialize};
 
 use crate::ffi::*;
 use crate::model::{Context, Io, Model, ModelError};
@@ -14,7 +13,6 @@ use crate::state::FsmState;
 
 /// Marks a live instance, so that a stray pointer is caught before it is used as one.
 pub(crate) const MAGIC: u64 = 0x4653_495f_464d_5532; // "FSI_FMU2"
-pub(crate) const SNAPSHOT_MAGIC: u64 = 0x4653_495f_5354_4154; // "FSI_STAT"
 
 /// Category indices into `LOG_CATEGORIES`.
 #[derive(Debug, Clone, Copy)]
@@ -47,25 +45,6 @@ impl From<ModelError> for Failure {
 
 pub type CallResult = Result<fmi2Status, Failure>;
 
-/// The saved state behind an `fmi2FMUstate` pointer.
-#[derive(Serialize, Deserialize)]
-#[serde(bound = "")]
-pub(crate) struct Snapshot<M: Model> {
-    pub(crate) guid: String,
-    pub(crate) fsm: FsmState,
-    pub(crate) time: f64,
-    pub(crate) start_time: f64,
-    pub(crate) io: Io,
-    pub(crate) dirty: bool,
-    pub(crate) model: Option<M::State>,
-}
-
-/// A boxed snapshot, tagged so that a pointer of the wrong kind is recognised.
-pub(crate) struct SnapshotBox<M: Model> {
-    pub(crate) magic: u64,
-    pub(crate) snapshot: Snapshot<M>,
-}
-
 pub struct Instance<M: Model> {
     pub(crate) magic: u64,
     pub(crate) name: CString,
@@ -81,6 +60,9 @@ pub struct Instance<M: Model> {
     pub(crate) state: FsmState,
     pub(crate) start_time: f64,
     pub(crate) time: f64,
+    /// The last accepted communication step size (0 before the first): a scale of the
+    /// round-off allowed in the next `currentCommunicationPoint`.
+    pub(crate) last_step: f64,
     pub(crate) model: Option<M>,
     /// Parameters or inputs changed since the model was built (initialization mode only).
     pub(crate) dirty: bool,
@@ -130,6 +112,7 @@ impl<M: Model> Instance<M> {
             state: FsmState::Instantiated,
             start_time: 0.0,
             time: 0.0,
+            last_step: 0.0,
             model: None,
             dirty: true,
             string_out: Vec::new(),
@@ -152,21 +135,22 @@ impl<M: Model> Instance<M> {
         self.log_enabled[category as usize]
     }
 
-    /// Check every parameter against its declared range, then build the model.
-    pub(crate) fn build_model(&self) -> Result<M, Failure> {
+    /// Check every parameter of `io` against its declared range, then build the model from
+    /// `io` at `start_time` (the instance's own values, or those of an FMU state).
+    pub(crate) fn build_model(&self, io: &Io, start_time: f64) -> Result<M, Failure> {
         for v in &self.table.variables {
             if v.causality != Causality::Parameter {
                 continue;
             }
             match &v.value {
                 Value::Real { range, unit, .. } => {
-                    let x = self.io.reals[v.vr as usize];
+                    let x = io.reals[v.vr as usize];
                     if !range.contains(x) {
                         return Err(parameter_range_error(&v.name, x, range, unit.as_deref(), &v.description).into());
                     }
                 }
                 Value::Integer { min, max, .. } => {
-                    let x = self.io.integers[v.vr as usize];
+                    let x = io.integers[v.vr as usize];
                     let (lo, hi) = (min.unwrap_or(i32::MIN), max.unwrap_or(i32::MAX));
                     if !(lo..=hi).contains(&x) {
                         return Err(ModelError::Parameter {
@@ -180,54 +164,32 @@ impl<M: Model> Instance<M> {
                 _ => {}
             }
         }
-        Ok(M::initialize(&self.vars, &self.io, self.start_time, &self.ctx)?)
+        Ok(M::initialize(&self.vars, io, start_time, &self.ctx)?)
     }
 
     /// The model, built now if parameters changed since (initialization mode reads outputs
     /// before `fmi2ExitInitializationMode`).
     pub(crate) fn ensure_model(&mut self) -> Result<&mut M, Failure> {
         if self.dirty || self.model.is_none() {
-            let model = self.build_model()?;
+            let model = self.build_model(&self.io, self.start_time)?;
             model.write_outputs(&self.vars, &mut self.io);
+            self.check_outputs("at initialization")?;
             self.model = Some(model);
             self.dirty = false;
         }
         Ok(self.model.as_mut().expect("just built"))
     }
 
-    pub(crate) fn snapshot(&self) -> Snapshot<M> {
-        Snapshot {
-            guid: self.guid.clone(),
-            fsm: self.state,
-            time: self.time,
-            start_time: self.start_time,
-            io: self.io.clone(),
-            dirty: self.dirty,
-            model: self.model.as_ref().map(Model::save),
-        }
-    }
-
-    pub(crate) fn restore(&mut self, s: &Snapshot<M>) -> Result<(), Failure> {
-        if s.guid != self.guid {
-            return Err(Failure::error(format!(
-                "the FMU state belongs to a model with GUID {}, this instance has GUID {}",
-                s.guid, self.guid
-            )));
-        }
-        self.io = s.io.clone();
-        self.time = s.time;
-        self.start_time = s.start_time;
-        match &s.model {
-            None => self.model = None,
-            Some(state) => {
-                if self.model.is_none() {
-                    self.model = Some(M::initialize(&self.vars, &self.io, self.start_time, &self.ctx)?);
-                }
-                self.model.as_mut().expect("present").restore(state);
+    /// Outputs are finite, or the call that computed them fails and names the first that is not
+    /// (large finite inputs or parameters can still overflow).
+    pub(crate) fn check_outputs(&self, when: &str) -> Result<(), Failure> {
+        for &vr in &self.real_outputs {
+            let x = self.io.reals[vr as usize];
+            if !x.is_finite() {
+                let name = self.table.get(BaseType::Real, vr).map_or("?", |v| v.name.as_str());
+                return Err(Failure::error(format!("output '{name}' became {x} {when}")));
             }
         }
-        self.dirty = s.dirty;
-        self.state = s.fsm;
         Ok(())
     }
 

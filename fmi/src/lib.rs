@@ -10,11 +10,12 @@ mod export;
 pub mod ffi;
 mod instance;
 pub mod model;
+mod snapshot;
 pub mod state;
 pub mod uri;
 #[cfg(feature = "import")]
 pub mod import;
 
 pub use instance::Instance;
-pub use model::{Context, Io, Model, ModelError, NoConfig, ResourceFiles, Step};
+pub use model::{check_state_vector, Context, Io, Model, ModelError, NoConfig, ResourceFiles, Step};
 pub use model_description;

@@ -20,6 +20,8 @@ pub enum ModelError {
     Numerical(String),
     /// The model does not provide this function.
     Unsupported(String),
+    /// An FMU state that does not fit this model (lengths, non-finite values).
+    State(String),
 }
 
 impl std::fmt::Display for ModelError {
@@ -32,6 +34,7 @@ impl std::fmt::Display for ModelError {
             ModelError::Input { name, message } => write!(f, "input '{name}': {message}"),
             ModelError::Numerical(m) => write!(f, "numerical failure: {m}"),
             ModelError::Unsupported(m) => write!(f, "not supported: {m}"),
+            ModelError::State(m) => f.write_str(m),
         }
     }
 }
@@ -149,6 +152,17 @@ pub fn parse_config<C: Default + DeserializeOwned>(text: &str) -> Result<C, Stri
     toml::from_str(text).map_err(|e| format!("{CONFIG_FILE}: {}", e.to_string().trim()))
 }
 
+/// For [`Model::check_state`]: the state's vector `name` has `expected` entries, all finite.
+pub fn check_state_vector(name: &str, values: &[f64], expected: usize) -> Result<(), ModelError> {
+    if values.len() != expected {
+        return Err(ModelError::State(format!("'{name}' has {} values, this model has {expected}", values.len())));
+    }
+    match values.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(ModelError::State(format!("'{name}'[{i}] = {} is not finite", values[i]))),
+        None => Ok(()),
+    }
+}
+
 /// One communication step: from `tc` to `tc + h`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
@@ -186,6 +200,14 @@ pub trait Model: Sized + Send + 'static {
     /// step), then write the outputs at `tc + h`.
     fn do_step(&mut self, vars: &Self::Vars, io: &mut Io, step: Step) -> Result<(), ModelError>;
     fn save(&self) -> Self::State;
+    /// Check a state before [`Model::restore`] takes it. A state may come from bytes the master
+    /// kept (`fmi2DeSerializeFMUstate`), so a model whose state has vectors checks their
+    /// lengths against its own and that the values are finite; `restore` may then index
+    /// freely. The default accepts every state (for states without vectors).
+    fn check_state(&self, _state: &Self::State) -> Result<(), ModelError> {
+        Ok(())
+    }
+    /// Take a state that [`Model::check_state`] accepted.
     fn restore(&mut self, state: &Self::State);
     /// Files that packaging generates from the config into `resources/` (the wall mesh that
     /// fluid and wall share, say): (file name, contents).

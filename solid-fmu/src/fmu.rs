@@ -6,7 +6,7 @@
 
 use fmi::model_description::table::{Feedthrough, Range, RealVar, RealVec, VariableTable};
 use fmi::model_description::ModelInfo;
-use fmi::{Context, Io, Model, ModelError, Step};
+use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
 use mesh::axial::AxialGrid;
 use serde::Deserialize;
 
@@ -219,6 +219,12 @@ impl Model for RingFmu {
 
     fn save(&self) -> RingState {
         self.wall.state.clone()
+    }
+
+    fn check_state(&self, s: &RingState) -> Result<(), ModelError> {
+        let n = self.wall.nodes();
+        check_state_vector("eta", &s.eta, n)?;
+        check_state_vector("velocity", &s.velocity, n)
     }
 
     fn restore(&mut self, s: &RingState) {

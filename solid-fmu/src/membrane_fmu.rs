@@ -12,7 +12,7 @@ use std::f64::consts::PI;
 
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
 use fmi::model_description::ModelInfo;
-use fmi::{Context, Io, Model, ModelError, Step};
+use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
 use mesh::geometry::TubeGeometry;
 use mesh::tube::TubeMesh;
 use mesh::vtu::{self, Cells, Field, Snapshots};
@@ -407,6 +407,12 @@ impl Model for MembraneFmu {
 
     fn save(&self) -> MembraneFmuState {
         MembraneFmuState { wall: self.wall.state.clone(), snapshots: self.snapshots.written }
+    }
+
+    fn check_state(&self, s: &MembraneFmuState) -> Result<(), ModelError> {
+        let now = &self.wall.state;
+        check_state_vector("y", &s.wall.y, now.y.len())?;
+        check_state_vector("u", &s.wall.u, now.u.len())
     }
 
     fn restore(&mut self, s: &MembraneFmuState) {
