@@ -72,16 +72,20 @@ pub struct RingState {
 /// Why a step was refused.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum StepError {
-    /// Δt (s) is outside the range [min, max] in which the step matrix is finite.
-    StepSize { dt: f64, min: f64, max: f64 },
+    /// Δt (s) is below the smallest step `min` (s) of [`RingWall::min_step`].
+    TooSmall { dt: f64, min: f64 },
+    /// The step matrix for Δt has entries that overflow.
+    NotFinite { dt: f64 },
 }
 
 impl std::fmt::Display for StepError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            StepError::StepSize { dt, min, max } => {
-                write!(f, "step size {dt:e} s is outside the range [{min:e}, {max:e}] s in which the ring wall's step matrix is finite")
-            }
+            StepError::TooSmall { dt, min } => write!(
+                f,
+                "step size {dt:e} s is outside the range [{min:e}, inf) s that the ring wall takes (below it the end velocity loses more than 1e-6 to round-off)"
+            ),
+            StepError::NotFinite { dt } => write!(f, "the ring wall's step matrix for step size {dt:e} s is not finite (parameters too large)"),
         }
     }
 }
@@ -141,24 +145,27 @@ impl RingWall {
         y
     }
 
-    /// The step sizes for which the step matrix M/Δt + C/2 + Δt K/4 and the right-hand side
-    /// stay finite, with a margin of 1e3 against overflow (s). Outside this range a step is
-    /// refused; inside it the velocity form keeps full precision however small Δt is.
-    pub fn step_range(&self) -> (f64, f64) {
+    /// The smallest step the wall takes (s). The step solves for η1 and derives the velocity,
+    /// v1 = 2 (η1 − η0)/Δt − v0, which carries a round-off of about ε |η|/Δt: with |η| ≈ |v|/ω
+    /// that is ε/(ω Δt) of the velocity, kept below 1e-6 for the fastest natural frequency ω
+    /// (Gershgorin on M⁻¹K). Below this, and long before 2 m/Δt² overflows, the velocity is
+    /// noise (at 1e-160 s the factorization found an infinite pivot).
+    pub fn min_step(&self) -> f64 {
         let n = self.nodes();
-        let mass = (0..n).map(|i| self.params.rho_s * self.params.h * self.weight[i]).fold(0.0, f64::max);
-        let stiffness = (0..n).map(|i| self.stiffness(i).0 + 2.0 * self.stiffness(i).1).fold(0.0, f64::max);
-        let margin = 1e3;
-        (margin * mass / f64::MAX, f64::MAX / (margin * stiffness.max(f64::MIN_POSITIVE)))
+        let mass = |i: usize| self.params.rho_s * self.params.h * self.weight[i];
+        let omega2 = (0..n).map(|i| (self.stiffness(i).0 + 2.0 * self.stiffness(i).1) / mass(i)).fold(0.0, f64::max);
+        let precision = f64::EPSILON / (1e-6 * omega2.sqrt());
+        let overflow = 1e3 * (2.0 * (0..n).map(mass).fold(0.0, f64::max) / f64::MAX).sqrt();
+        precision.max(overflow)
     }
 
     fn factorize(&mut self, dt: f64) -> Result<(), StepError> {
         if matches!(&self.factor, Some((d, _)) if *d == dt) {
             return Ok(());
         }
-        let (min, max) = self.step_range();
-        if !(min..=max).contains(&dt) {
-            return Err(StepError::StepSize { dt, min, max });
+        let min = self.min_step();
+        if dt < min {
+            return Err(StepError::TooSmall { dt, min });
         }
         let n = self.nodes();
         let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -166,25 +173,21 @@ impl RingWall {
             let m = self.params.rho_s * self.params.h * self.weight[i];
             let damping = self.support.c_s[i] * self.weight[i];
             let (diag, coupling) = self.stiffness(i);
-            b[i] = m / dt + damping / 2.0 + dt * diag / 4.0;
+            b[i] = 2.0 * m / (dt * dt) + damping / dt + diag / 2.0;
             if i > 0 {
-                a[i] = -dt * coupling / 4.0;
+                a[i] = -coupling / 2.0;
             }
             if i + 1 < n {
-                c[i] = -dt * coupling / 4.0;
+                c[i] = -coupling / 2.0;
             }
         }
-        // Diagonally dominant for every Δt in range (K is, M and C are diagonal).
-        let f = Tridiagonal::factorize(&a, &b, &c).ok_or(StepError::StepSize { dt, min, max })?;
+        // Diagonally dominant, so only entries that overflow (parameters near f64::MAX) fail.
+        let f = Tridiagonal::factorize(&a, &b, &c).ok_or(StepError::NotFinite { dt })?;
         self.factor = Some((dt, f));
         Ok(())
     }
 
     /// One step of length dt with the pressure at the start and at the end of the step.
-    ///
-    /// The unknown is the end velocity v1 (as in the membrane): with η1 = η0 + Δt/2 (v0 + v1),
-    /// (M/Δt + C/2 + Δt K/4) v1 = f_mid + (M/Δt − C/2 − Δt K/4) v0 − K η0. Solving for η1
-    /// instead loses the displacement's change to round-off once Δt |v| ≪ ε |η|.
     pub fn step(&mut self, p_start: &[f64], p_end: &[f64], dt: f64) -> Result<(), StepError> {
         self.factorize(dt)?;
         let n = self.nodes();
@@ -192,15 +195,15 @@ impl RingWall {
         for i in 0..n {
             let m = self.params.rho_s * self.params.h * self.weight[i];
             let damping = self.support.c_s[i] * self.weight[i];
-            let (eta, v) = (&self.state.eta, &self.state.velocity);
+            let (eta, v) = (self.state.eta[i], self.state.velocity[i]);
             let load = (0.5 * (p_start[i] + p_end[i]) - self.support.p0[i]) * self.weight[i];
-            rhs[i] = load + (m / dt - damping / 2.0) * v[i] - self.k_times(i, eta) - dt / 4.0 * self.k_times(i, v);
+            rhs[i] = load + (2.0 * m / (dt * dt) + damping / dt) * eta + 2.0 * m / dt * v - 0.5 * self.k_times(i, &self.state.eta);
         }
         self.factor.as_ref().expect("factorized above").1.solve(&mut rhs);
         for i in 0..n {
-            let v1 = rhs[i];
-            self.state.eta[i] += 0.5 * dt * (self.state.velocity[i] + v1);
-            self.state.velocity[i] = v1;
+            let new = rhs[i];
+            self.state.velocity[i] = 2.0 * (new - self.state.eta[i]) / dt - self.state.velocity[i];
+            self.state.eta[i] = new;
         }
         self.rhs = rhs;
         Ok(())
@@ -307,26 +310,26 @@ mod tests {
     }
 
     #[test]
-    fn tiny_steps_keep_full_precision_and_steps_out_of_range_are_refused_with_the_range() {
+    fn a_step_below_the_smallest_is_refused_with_the_range_and_one_above_it_is_taken() {
         let n = 5;
         let mut w = RingWall::new(RingParams::default(), &AxialGrid::new(n, 5.0, vec![]).unwrap(), uniform(n, 1e6, 40.0));
         w.state.eta = vec![1e-3; n];
         w.state.velocity = vec![2.0; n];
         let zero = vec![0.0; n];
-        // Δt = 1e-160 once overflowed 2 m/Δt² (a panic in the factorization); the change of η
-        // is now Δt v to round-off, and the velocity barely moves.
-        w.step(&zero, &zero, 1e-160).unwrap();
-        assert_eq!(w.state.eta[2], 1e-3, "η moves by 2e-160, below its ulp");
-        assert!((w.state.velocity[2] - 2.0).abs() < 1e-12, "{}", w.state.velocity[2]);
-        let (min, max) = w.step_range();
-        assert!(min < 1e-300 && max > 1e290, "[{min:e}, {max:e}]");
-        for dt in [1e-320, 1e307] {
+        let min = w.min_step();
+        // ε/(1e-6 ω), ω = √((E h/((1−ν²) R0²) + k_s)/(ρs h)) for uniform rings: about 6e-14 s.
+        let omega = ((RingParams::default().hoop_stiffness() + 1e6) / (1.2 * 0.1)).sqrt();
+        assert!((min - f64::EPSILON / (1e-6 * omega)).abs() < 1e-3 * min, "{min:e}");
+        // Δt = 1e-160 once overflowed 2 m/Δt² (a panic in the factorization).
+        let before = w.state.clone();
+        for dt in [1e-160, 0.5 * min] {
             let e = w.step(&zero, &zero, dt).unwrap_err();
-            assert_eq!(e, StepError::StepSize { dt, min, max });
-            let text = e.to_string();
-            assert!(text.contains(&format!("{dt:e}")) && text.contains(&format!("[{min:e}, {max:e}]")), "{text}");
+            assert_eq!(e, StepError::TooSmall { dt, min });
+            assert!(e.to_string().contains(&format!("step size {dt:e} s is outside the range [{min:e}, inf) s")), "{e}");
         }
-        assert!(w.state.eta.iter().chain(&w.state.velocity).all(|x| x.is_finite()), "a refused step changes nothing");
+        assert_eq!(w.state, before, "a refused step changes nothing");
+        w.step(&zero, &zero, 2.0 * min).unwrap();
+        assert!((w.state.velocity[2] - 2.0).abs() < 1e-5 * 2.0, "{}", w.state.velocity[2]);
     }
 
     #[test]

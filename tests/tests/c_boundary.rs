@@ -44,22 +44,17 @@ fn a_non_ascii_resource_location_is_an_error_through_the_logger() {
 }
 
 #[test]
-fn solid_ring_takes_a_tiny_step_and_refuses_one_out_of_range_by_name() {
+fn solid_ring_refuses_a_tiny_step_by_name_and_range() {
     let f = fmu("solid-ring");
-    let pressure = f.real_vr("wall.pressure[1]").unwrap();
     let s = ready(&f, "tiny");
-    s.set_real(&[pressure], &[1e4]).unwrap();
-    // Once fmi2Fatal: the step matrix overflowed at 2 m/Δt² and the factorization panicked.
-    s.do_step(0.0, 1e-160).unwrap();
-    let area = f.real_vr("wall.area[1]").unwrap();
-    let mut a = [0.0];
-    s.get_real(&[area], &mut a).unwrap();
-    assert!(a[0].is_finite());
-    s.do_step(1e-160, 1e-3).unwrap();
-    let s = ready(&f, "below-range");
-    let e = s.do_step(0.0, 1e-320).unwrap_err();
+    // Once fmi2Fatal: 2 m/Δt² overflowed and the factorization panicked.
+    let e = s.do_step(0.0, 1e-160).unwrap_err();
     assert_eq!(e.status, fmi2Status::ERROR);
-    assert!(e.messages.iter().any(|m| m.contains("step size 1e-320 s is outside the range [")), "{e}");
+    assert!(e.messages.iter().any(|m| m.contains("step size 1e-160 s is outside the range [") && m.contains(", inf) s")), "{e}");
+    // The instance is in the error state, and usable again after a reset.
+    s.reset().unwrap();
+    let s = ready(&f, "normal");
+    s.do_step(0.0, 1e-4).unwrap();
 }
 
 /// Byte offsets in a serialized state (bincode, fixed-width integers, little-endian): the
