@@ -409,8 +409,20 @@ impl<'a> Driver<'a> {
 
 #[test]
 fn random_call_sequences_give_legal_statuses_and_never_panic() {
-    // About a second in all (optimized test profile).
-    for (name, seed, calls) in [("rcr", 1, 6000), ("solid-ring", 2, 5000), ("fluid-1d", 3, 4000), ("inflow", 4, 2000)] {
+    // About a second in all (optimized test profile). Every component of `cargo xtask fmu`;
+    // the 3D ones, packaged per scene, cost too much per step for this.
+    let runs = [
+        ("rcr", 1, 6000),
+        ("solid-ring", 2, 5000),
+        ("fluid-1d", 3, 4000),
+        ("inflow", 4, 2000),
+        ("resistance", 5, 1000),
+        ("rc", 6, 1000),
+        ("wk4", 7, 1000),
+        ("pressure-pulse", 8, 1000),
+        ("heart-motion", 9, 1000),
+    ];
+    for (name, seed, calls) in runs {
         let f = fmu(name);
         let mut d = Driver::new(&f, seed);
         let summary = d.run(calls);
