@@ -6,7 +6,7 @@
 
 use fmi::model_description::table::{Feedthrough, Range, RealVar, RealVec, VariableTable};
 use fmi::model_description::ModelInfo;
-use fmi::{Context, Io, Model, ModelError, Step};
+use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
 use mesh::axial::AxialGrid;
 use serde::Deserialize;
 
@@ -209,7 +209,9 @@ impl Model for RingFmu {
         if self.tube_law {
             self.wall.step_tube_law(&self.p_end, step.h);
         } else {
-            self.wall.step(&self.p_start, &self.p_end, step.h);
+            self.wall
+                .step(&self.p_start, &self.p_end, step.h)
+                .map_err(|e| ModelError::Input { name: "communicationStepSize".into(), message: e.to_string() })?;
         }
         self.write_outputs(v, io);
         Ok(())
@@ -217,6 +219,12 @@ impl Model for RingFmu {
 
     fn save(&self) -> RingState {
         self.wall.state.clone()
+    }
+
+    fn check_state(&self, s: &RingState) -> Result<(), ModelError> {
+        let n = self.wall.nodes();
+        check_state_vector("eta", &s.eta, n)?;
+        check_state_vector("velocity", &s.velocity, n)
     }
 
     fn restore(&mut self, s: &RingState) {

@@ -69,6 +69,28 @@ pub struct RingState {
     pub velocity: Vec<f64>,
 }
 
+/// Why a step was refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepError {
+    /// Δt (s) is below the smallest step `min` (s) of [`RingWall::min_step`].
+    TooSmall { dt: f64, min: f64 },
+    /// The step matrix for Δt has entries that overflow.
+    NotFinite { dt: f64 },
+}
+
+impl std::fmt::Display for StepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepError::TooSmall { dt, min } => write!(
+                f,
+                "step size {dt:e} s is outside the range [{min:e}, inf) s that the ring wall takes (below it the end velocity loses more than 1e-6 to round-off)"
+            ),
+            StepError::NotFinite { dt } => write!(f, "the ring wall's step matrix for step size {dt:e} s is not finite (parameters too large)"),
+        }
+    }
+}
+impl std::error::Error for StepError {}
+
 pub struct RingWall {
     pub params: RingParams,
     pub support: Support,
@@ -123,9 +145,27 @@ impl RingWall {
         y
     }
 
-    fn factorize(&mut self, dt: f64) {
+    /// The smallest step the wall takes (s). The step solves for η1 and derives the velocity,
+    /// v1 = 2 (η1 − η0)/Δt − v0, which carries a round-off of about ε |η|/Δt: with |η| ≈ |v|/ω
+    /// that is ε/(ω Δt) of the velocity, kept below 1e-6 for the fastest natural frequency ω
+    /// (Gershgorin on M⁻¹K). Below this, and long before 2 m/Δt² overflows, the velocity is
+    /// noise (at 1e-160 s the factorization found an infinite pivot).
+    pub fn min_step(&self) -> f64 {
+        let n = self.nodes();
+        let mass = |i: usize| self.params.rho_s * self.params.h * self.weight[i];
+        let omega2 = (0..n).map(|i| (self.stiffness(i).0 + 2.0 * self.stiffness(i).1) / mass(i)).fold(0.0, f64::max);
+        let precision = f64::EPSILON / (1e-6 * omega2.sqrt());
+        let overflow = 1e3 * (2.0 * (0..n).map(mass).fold(0.0, f64::max) / f64::MAX).sqrt();
+        precision.max(overflow)
+    }
+
+    fn factorize(&mut self, dt: f64) -> Result<(), StepError> {
         if matches!(&self.factor, Some((d, _)) if *d == dt) {
-            return;
+            return Ok(());
+        }
+        let min = self.min_step();
+        if dt < min {
+            return Err(StepError::TooSmall { dt, min });
         }
         let n = self.nodes();
         let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -141,13 +181,15 @@ impl RingWall {
                 c[i] = -coupling / 2.0;
             }
         }
-        let f = Tridiagonal::factorize(&a, &b, &c).expect("the step matrix is diagonally dominant");
+        // Diagonally dominant, so only entries that overflow (parameters near f64::MAX) fail.
+        let f = Tridiagonal::factorize(&a, &b, &c).ok_or(StepError::NotFinite { dt })?;
         self.factor = Some((dt, f));
+        Ok(())
     }
 
     /// One step of length dt with the pressure at the start and at the end of the step.
-    pub fn step(&mut self, p_start: &[f64], p_end: &[f64], dt: f64) {
-        self.factorize(dt);
+    pub fn step(&mut self, p_start: &[f64], p_end: &[f64], dt: f64) -> Result<(), StepError> {
+        self.factorize(dt)?;
         let n = self.nodes();
         let mut rhs = std::mem::take(&mut self.rhs);
         for i in 0..n {
@@ -164,6 +206,7 @@ impl RingWall {
             self.state.eta[i] = new;
         }
         self.rhs = rhs;
+        Ok(())
     }
 
     /// Lumen area π (R0 + η)² at node i (cm²).
@@ -214,7 +257,7 @@ mod tests {
             let mut w = RingWall::new(p, &AxialGrid::new(n, 5.0, vec![]).unwrap(), uniform(n, k_s, 2e4));
             let load = vec![1.3332e4; n];
             for _ in 0..4000 {
-                w.step(&load, &load, 1e-4);
+                w.step(&load, &load, 1e-4).unwrap();
             }
             let expected = 1.3332e4 / (p.hoop_stiffness() + k_s);
             eprintln!("static inflation, k_s = {k_s:e}: eta = {:.6e}, Laplace {expected:.6e}", w.state.eta[n / 2]);
@@ -243,7 +286,7 @@ mod tests {
         let mut prev = w.state.eta[0];
         let mut prev_v = w.state.velocity[0];
         while crossings.len() < 11 {
-            w.step(&zero, &zero, dt);
+            w.step(&zero, &zero, dt).unwrap();
             t += dt;
             let (eta, v) = (w.state.eta[0], w.state.velocity[0]);
             if prev > 0.0 && eta <= 0.0 || prev < 0.0 && eta >= 0.0 {
@@ -267,6 +310,29 @@ mod tests {
     }
 
     #[test]
+    fn a_step_below_the_smallest_is_refused_with_the_range_and_one_above_it_is_taken() {
+        let n = 5;
+        let mut w = RingWall::new(RingParams::default(), &AxialGrid::new(n, 5.0, vec![]).unwrap(), uniform(n, 1e6, 40.0));
+        w.state.eta = vec![1e-3; n];
+        w.state.velocity = vec![2.0; n];
+        let zero = vec![0.0; n];
+        let min = w.min_step();
+        // ε/(1e-6 ω), ω = √((E h/((1−ν²) R0²) + k_s)/(ρs h)) for uniform rings: about 6e-14 s.
+        let omega = ((RingParams::default().hoop_stiffness() + 1e6) / (1.2 * 0.1)).sqrt();
+        assert!((min - f64::EPSILON / (1e-6 * omega)).abs() < 1e-3 * min, "{min:e}");
+        // Δt = 1e-160 once overflowed 2 m/Δt² (a panic in the factorization).
+        let before = w.state.clone();
+        for dt in [1e-160, 0.5 * min] {
+            let e = w.step(&zero, &zero, dt).unwrap_err();
+            assert_eq!(e, StepError::TooSmall { dt, min });
+            assert!(e.to_string().contains(&format!("step size {dt:e} s is outside the range [{min:e}, inf) s")), "{e}");
+        }
+        assert_eq!(w.state, before, "a refused step changes nothing");
+        w.step(&zero, &zero, 2.0 * min).unwrap();
+        assert!((w.state.velocity[2] - 2.0).abs() < 1e-5 * 2.0, "{}", w.state.velocity[2]);
+    }
+
+    #[test]
     fn the_tube_law_gives_the_area_of_its_formula() {
         let p = RingParams { r0: 1.0 / std::f64::consts::PI.sqrt(), h: 1.0, e: 1e4, ..RingParams::default() };
         let mut w = RingWall::new(p, &AxialGrid::new(2, 10.0, vec![]).unwrap(), uniform(2, 0.0, 0.0));
@@ -284,7 +350,7 @@ mod tests {
         let mut load = vec![0.0; n];
         load[20] = 1e4;
         for _ in 0..3000 {
-            w.step(&load, &load, 1e-4);
+            w.step(&load, &load, 1e-4).unwrap();
         }
         assert!(w.state.eta[19] > 0.0 && w.state.eta[19] < w.state.eta[20]);
         assert!((w.state.eta[19] - w.state.eta[21]).abs() < 1e-12, "symmetric");
