@@ -37,8 +37,12 @@ pub fn unpack_dir(name: &str) -> PathBuf {
     target_dir().join("test-fmus").join(binary).join(name)
 }
 
-/// All component names packaged by `cargo xtask fmu`.
+/// The components that step in microseconds at their default configuration, for tests that
+/// step each of them (the 3D ones and the junction have tests of their own).
 pub const COMPONENTS: &[&str] = &["rcr", "resistance", "rc", "wk4", "inflow", "pressure-pulse", "heart-motion", "fluid-1d", "solid-ring"];
+
+/// Every project component that `cargo xtask fmu` packages.
+pub const EVERY_COMPONENT: &[&str] = &["rcr", "resistance", "rc", "wk4", "inflow", "pressure-pulse", "heart-motion", "junction", "fluid-1d", "fluid-3d", "solid-ring", "solid-membrane"];
 
 /// The test components packaged next to the project's (by `cargo xtask fmu`).
 pub fn components() -> Vec<fmi::describe::Component> {

@@ -7,7 +7,7 @@ use std::ptr::{null, null_mut};
 
 use fmi::ffi::*;
 use fmi::import::{Fmu, Slave};
-use tests::{fmu, COMPONENTS};
+use tests::{fmu, COMPONENTS, EVERY_COMPONENT};
 
 fn ready(f: &Fmu, name: &str, params: &[(&str, f64)]) -> Slave {
     let s = f.instantiate(name, false, false).unwrap();
@@ -28,7 +28,7 @@ fn messages(s: &Slave) -> String {
 fn every_library_exports_exactly_the_fmi2_common_and_co_simulation_functions() {
     let mut expected: Vec<&str> = EXPORTED_FUNCTIONS.to_vec();
     expected.sort();
-    for name in COMPONENTS {
+    for name in EVERY_COMPONENT {
         let f = fmu(name);
         let out = Command::new("nm").args(["-D", "--defined-only"]).arg(&f.library.path).output().expect("nm (binutils) is installed");
         let text = String::from_utf8_lossy(&out.stdout);
