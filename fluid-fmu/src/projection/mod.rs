@@ -28,8 +28,10 @@
 //!
 //! The reaction at a Dirichlet node is the residual of its momentum equation with ũ in the
 //! viscous and convective terms (the fluid stress σ(ũ, pⁿ⁺¹) of the scheme), pⁿ⁺¹ and uⁿ⁺¹
-//! in the inertia: the consistent nodal force. A repeated step equals a fresh one to the
-//! solvers' tolerance (it starts the pressure solve from the last iterate). The flow
+//! in the inertia: the consistent nodal force. A repeated step starts its pressure solve from
+//! the last iterate and resolves the change from it to 1e-3 (`SUBITERATION_REDUCTION`), or to
+//! the fresh step's accuracy if that is looser: a converging subiteration ends as accurate as
+//! a fresh step. The flow
 //! through a traction boundary is the residual of the pressure equation at its nodes, so that
 //! the outflow equals the Dirichlet inflow (wall motion included) to the solver's tolerance.
 

@@ -136,6 +136,7 @@ fn a_repeated_step_reuses_the_velocity_step_and_matches_a_fresh_one() {
     moved[3] = [0.1, 0.0, 0.0];
     ns.step(1e-3, &given, &moved, &[0.0]).unwrap();
     assert!(!ns.times.reused);
+    let moved_p = ns.state.p.clone();
     ns.state = saved.clone();
     ns.step(1e-3, &given, &given, &[0.0]).unwrap();
     assert!(ns.times.reused, "same state and explicit inputs: only the pressure step");
@@ -143,10 +144,21 @@ fn a_repeated_step_reuses_the_velocity_step_and_matches_a_fresh_one() {
     let mut fresh = flow_driven(&m, &inlet, SpdBackend::AmgCg, params());
     fresh.step(1e-3, &given, &given, &[0.0]).unwrap();
     fresh.step(1e-3, &given, &given, &[0.0]).unwrap();
-    let diff = repeated.p.iter().zip(&fresh.state.p).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let max_diff = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let diff = max_diff(&repeated.p, &fresh.state.p);
+    let change = max_diff(&moved_p, &fresh.state.p);
     let scale = fresh.state.p.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-    eprintln!("repeated step against a fresh one: pressure differs by {diff:.2e} of {scale:.3e}");
-    assert!(diff < 1e-8 * scale);
+    eprintln!("repeated step against a fresh one: pressure differs by {diff:.2e}, after a change of {change:.3e} (scale {scale:.3e})");
+    // The repeated solve reduces its residual by 1e-3 (SUBITERATION_REDUCTION): it resolves
+    // the change from the last iterate to that order, not to the fresh step's tolerance.
+    assert!(diff < 1e-2 * change, "{diff:e} {change:e}");
+    // Repeated once more with the same inputs, it starts on its own solution and closes the
+    // rest of the gap: subiterations that converge reach the fresh step's accuracy.
+    ns.state = saved.clone();
+    ns.step(1e-3, &given, &given, &[0.0]).unwrap();
+    let again = max_diff(&ns.state.p, &fresh.state.p);
+    eprintln!("repeated again: {again:.2e}");
+    assert!(ns.times.reused && again < 1e-2 * diff + 1e-8 * scale, "{again:e} {diff:e}");
 }
 
 /// Womersley flow with Womersley's profile at the inlet: L2 errors over the last period of
