@@ -114,7 +114,7 @@ impl Snapshots {
     }
 
     /// The file of snapshot k: `<dir>/<stem>-<k, 5 digits>.vtu`.
-    pub fn path(&self, stem: &str, k: u64) -> PathBuf {
+    fn path(&self, stem: &str, k: u64) -> PathBuf {
         self.dir.as_deref().unwrap_or(Path::new(".")).join(Self::file_name(stem, k))
     }
 
