@@ -65,6 +65,7 @@ pub struct Bound {
     pub outputs: Vec<Port>,
     /// Indices into `components`, in serial order.
     pub group: Vec<usize>,
+    pub grid: crate::timegrid::Grid,
 }
 
 /// Where packaged project components (`fmu = "name"`) are found, and where FMUs are unpacked.
@@ -110,11 +111,10 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
     let scene = &loaded.scene;
     let err = |span: &Range<usize>, m: String| loaded.error(span, m);
 
-    if !(*scene.time.step.get_ref() > 0.0) {
-        return Err(err(&scene.time.step.span(), format!("time.step = {} must be positive", scene.time.step.get_ref())));
-    }
-    if !(*scene.time.stop.get_ref() > scene.time.start) {
-        return Err(err(&scene.time.stop.span(), format!("time.stop = {} must be after time.start = {}", scene.time.stop.get_ref(), scene.time.start)));
+    let grid = crate::timegrid::grid(&scene.time).map_err(|e| err(&e.span, e.message))?;
+    let limit = &scene.coupling.explicit_max_residual;
+    if !(*limit.get_ref() > 0.0) {
+        return Err(err(&limit.span(), format!("coupling.explicit_max_residual = {} must be positive (inf for no limit)", limit.get_ref())));
     }
     if *scene.coupling.predictor.get_ref() > 2 {
         return Err(err(&scene.coupling.predictor.span(), format!("coupling.predictor = {}: the extrapolation order is 0, 1 or 2", scene.coupling.predictor.get_ref())));
@@ -246,7 +246,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
     if scene.output.every == 0 {
         return Err(SceneError { file: loaded.path.clone(), line: None, message: "output.every must be at least 1".into() });
     }
-    Ok(Bound { components, links, outputs, group })
+    Ok(Bound { components, links, outputs, group, grid })
 }
 
 fn parameter(md: &ModelDescription, component: &str, name: &Spanned<String>, value: &Spanned<toml::Value>) -> Result<Parameter, String> {

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use crate::bind::Bound;
 use crate::checkpoint;
-use crate::output::{ComponentTime, CsvFile, Status, Summary, Written};
+use crate::output::{ComponentTime, CsvFile, FieldMax, Status, Summary, Written};
 use crate::run::{Failure, MasterState, Runner};
 use crate::rundir::Identity;
 use crate::scene::{LoadedScene, Scheme};
@@ -40,7 +40,7 @@ fn write_summary(summary: &Summary, dir: &Path) -> Result<(), String> {
 }
 
 /// The standard's order: terminate every instance before it is freed.
-fn terminate(runner: &mut Runner) {
+pub(crate) fn terminate(runner: &mut Runner) {
     for c in &mut runner.components {
         let _ = c.slave.terminate();
     }
@@ -119,6 +119,7 @@ fn open(runner: &mut Runner, opts: &Options, identity: &Identity, summary: &mut 
         summary.iterations_total = state.iterations_total;
         summary.unconverged_steps = state.unconverged_steps;
         summary.steps = state.step;
+        summary.residual_max = state.residual_max.clone();
         // Both checked before either is cut: a restart that cannot resume changes nothing.
         for (path, len) in [(&series_path, state.series_len), (&coupling_path, state.coupling_len)] {
             CsvFile::check_resumable(path, len).map_err(|e| Failure::error(format!("cannot resume {}: {e}", path.display())))?;
@@ -129,6 +130,7 @@ fn open(runner: &mut Runner, opts: &Options, identity: &Identity, summary: &mut 
             first_step: state.step,
         });
     }
+    summary.residual_max = runner.residual_max();
     let mut series = CsvFile::create(&series_path, &runner.output_header()).map_err(|e| io_failure(&series_path, e))?;
     let mut row = Vec::new();
     runner.output_row(0, runner.time_of_step(0), &mut row)?;
@@ -161,6 +163,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
             summary.unconverged_steps += 1;
         }
         let t = runner.time_of_step(k + 1);
+        FieldMax::update(&mut summary.residual_max, t, &residuals);
         let mut line = vec![t, iterations as f64];
         line.extend(residuals.iter().flat_map(|r| [r.absolute, r.relative]));
         if let Err(e) = coupling.row(line) {
@@ -204,6 +207,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
                 unconverged_steps: summary.unconverged_steps,
                 series_len: series.len,
                 coupling_len: coupling.len,
+                residual_max: summary.residual_max.clone(),
                 identity: identity.clone(),
             };
             if let Err(f) = checkpoint::save(runner, dir, &state) {

@@ -12,6 +12,7 @@ mod plot;
 mod run;
 mod rundir;
 mod scene;
+mod timegrid;
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -61,7 +62,8 @@ enum Command {
         #[command(flatten)]
         args: SceneArgs,
     },
-    /// Validate a scene (names, connections, units, parameters) without running it.
+    /// Validate a scene (names, connections, units, time grid), then instantiate and initialize
+    /// its FMUs (GUIDs, parameter values) without taking a step.
     Check {
         scene: PathBuf,
         #[command(flatten)]
@@ -196,7 +198,11 @@ fn main() -> ExitCode {
         Command::Check { scene, args } => load_and_bind(&scene, &args).and_then(|(loaded, bound)| {
             let description = loaded.scene.scene.description.trim();
             let mut text = if description.is_empty() { String::new() } else { format!("{description}\n") };
-            text += &format!("{}: {} components, {} connections, {} outputs; ok\n", loaded.name, bound.components.len(), bound.links.len(), bound.outputs.len());
+            text += &format!("{}: {} components, {} connections, {} outputs, {} steps; ok\n", loaded.name, bound.components.len(), bound.links.len(), bound.outputs.len(), bound.grid.steps);
+            // What only the FMUs can say (a GUID that does not match, a parameter out of its
+            // range or NaN): instantiate and initialize every component, without a step.
+            let mut runner = run::Runner::new(&loaded, bound).map_err(|f| f.message)?;
+            driver::terminate(&mut runner);
             printed(std::io::stdout().write_all(text.as_bytes()).map_err(Into::into))
         }),
         Command::Plot { dir } => plot::plot_series(&dir, &dir.join("series.svg")).and_then(|_| printed(writeln!(std::io::stdout(), "{}", dir.join("series.svg").display()).map_err(Into::into))),

@@ -8,7 +8,9 @@ use std::fs::{File, OpenOptions};
 use std::io::{Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+
+use crate::coupling::convergence::FieldResidual;
 
 pub struct CsvFile {
     path: PathBuf,
@@ -118,6 +120,11 @@ pub struct Summary {
     pub wall_time_s: f64,
     pub time_in_components_s: Vec<ComponentTime>,
     pub time_in_master_s: f64,
+    /// Per interface field, the largest residual an accepted step left: what explicit coupling
+    /// leaves each pass, and for implicit coupling at most the tolerance unless steps are
+    /// accepted at the iteration limit.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub residual_max: Vec<FieldMax>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub restarted_from_step: Option<u64>,
     /// While running: the CSV files' lengths when both were last written, after step `steps`.
@@ -125,6 +132,33 @@ pub struct Summary {
     /// files hold whole rows up to these lengths and maybe part of a later write.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub written: Option<Written>,
+}
+
+/// The largest residual accepted steps left on one interface field: the largest relative one
+/// and the time its step ended at (its row of coupling.csv), and the largest absolute one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FieldMax {
+    pub field: String,
+    pub relative: f64,
+    pub time: f64,
+    pub absolute: f64,
+}
+
+impl FieldMax {
+    pub fn new(field: &str) -> FieldMax {
+        FieldMax { field: field.to_string(), relative: 0.0, time: f64::NAN, absolute: 0.0 }
+    }
+
+    /// Take the residuals of the accepted step that ended at `time` (one per field, in order).
+    pub fn update(max: &mut [FieldMax], time: f64, residuals: &[FieldResidual]) {
+        for (m, r) in max.iter_mut().zip(residuals) {
+            if r.relative > m.relative {
+                m.relative = r.relative;
+                m.time = time;
+            }
+            m.absolute = m.absolute.max(r.absolute);
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -148,6 +182,7 @@ impl Summary {
             wall_time_s: 0.0,
             time_in_components_s: Vec::new(),
             time_in_master_s: 0.0,
+            residual_max: Vec::new(),
             restarted_from_step: None,
             written: None,
         }

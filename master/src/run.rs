@@ -14,8 +14,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::bind::{Bound, Link, Parameter};
 use crate::coupling::convergence::{measure, Field, FieldResidual};
-use crate::coupling::{aitken::Aitken, constant::Constant, iqn_ils::IqnIls, predictor::Predictor, Acceleration};
-use crate::output::Status;
+use crate::coupling::{aitken::Aitken, constant::Constant, explicit::ExplicitLimit, iqn_ils::IqnIls, predictor::Predictor, Acceleration};
+use crate::output::{FieldMax, Status};
 use crate::scene::{AccelerationKind, LoadedScene, Mode, OnMaxIterations, Scheme};
 
 /// Why a run stopped early.
@@ -64,6 +64,7 @@ pub(crate) struct MasterState {
     pub unconverged_steps: u64,
     pub series_len: u64,
     pub coupling_len: u64,
+    pub residual_max: Vec<FieldMax>,
     /// The scene and FMUs the checkpoint belongs to.
     pub identity: crate::rundir::Identity,
 }
@@ -78,6 +79,10 @@ struct At {
 
 impl std::fmt::Display for At {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // Step 0 without an iteration is the initialization (and the row of its outputs).
+        if self.step == 0 && self.iteration == 0 {
+            return write!(f, "initialization (t = {})", self.t);
+        }
         write!(f, "step {} (t = {}), iteration {}", self.step, self.t, self.iteration)
     }
 }
@@ -110,6 +115,8 @@ pub(crate) struct Runner {
     max_iterations: usize,
     on_max: OnMaxIterations,
     divergence: f64,
+    /// Explicit coupling: the largest residual a pass may leave.
+    explicit: Option<ExplicitLimit>,
     pub predictor: Predictor,
     pub acceleration: Acceleration,
     start: f64,
@@ -121,8 +128,7 @@ impl Runner {
     /// Instantiate and initialize every component.
     pub fn new(loaded: &LoadedScene, bound: Bound) -> Result<Runner, Failure> {
         let scene = &loaded.scene;
-        let (start, stop, h) = (scene.time.start, *scene.time.stop.get_ref(), *scene.time.step.get_ref());
-        let steps = ((stop - start) / h).round() as u64;
+        let (start, stop, h, steps) = (bound.grid.start, *scene.time.stop.get_ref(), bound.grid.step, bound.grid.steps);
         let in_group = |i: usize| bound.group.contains(&i);
 
         // Components fed (transitively) by the group are stepped after it; the others before.
@@ -219,6 +225,7 @@ impl Runner {
                 LinkState { at_tc: vec![0.0; len], at_end: vec![0.0; len], has_end: false, buf: vec![0.0; len], link }
             })
             .collect();
+        let explicit = (c.scheme == Scheme::Explicit).then(|| ExplicitLimit::new(*c.explicit_max_residual.get_ref(), fields.len()));
         let mut runner = Runner {
             components,
             links,
@@ -233,6 +240,7 @@ impl Runner {
             max_iterations: if c.scheme == Scheme::Explicit { 1 } else { c.max_iterations.max(1) },
             on_max: c.on_max_iterations,
             divergence: c.divergence,
+            explicit,
             predictor: Predictor::new(*c.predictor.get_ref() as usize),
             acceleration,
             start,
@@ -419,7 +427,10 @@ impl Runner {
                 history.push(total);
                 residuals = r;
                 if !total.is_finite() {
-                    return Err(Failure::diverged(format!("the interface residual became {total} at {at}{}", describe(&history))));
+                    return Err(Failure::diverged(format!("the interface residual became {total} at {at}{}{}", largest(&self.fields, &residuals), describe(&history))));
+                }
+                if let Some(limit) = &mut self.explicit {
+                    limit.check(&self.fields, &residuals).map_err(|m| Failure::diverged(format!("at step {k} (t = {t}): {m}")))?;
                 }
                 if !implicit || converged {
                     converged_all = converged;
@@ -427,8 +438,9 @@ impl Runner {
                 }
                 if iterations >= 3 && total > self.divergence * history[0] {
                     return Err(Failure::diverged(format!(
-                        "the coupling diverges at {at}: the residual grew by more than {:e} times{}",
+                        "the coupling diverges at {at}: the residual grew by more than {:e} times{}{}",
                         self.divergence,
+                        largest(&self.fields, &residuals),
                         describe(&history)
                     )));
                 }
@@ -446,8 +458,9 @@ impl Runner {
                             format!("the residual fell from {first:.3e} to {last:.3e}, not below the tolerance (raise coupling.max_iterations or relax the tolerances)")
                         };
                         return Err(Failure::diverged(format!(
-                            "not converged in {} iterations at step {k} (t = {t}); {trend}{}; coupling.on_max_iterations = \"accept\" would go on",
+                            "not converged in {} iterations at step {k} (t = {t}); {trend}{}{}; coupling.on_max_iterations = \"accept\" would go on",
                             self.max_iterations,
+                            largest(&self.fields, &residuals),
                             describe(&history)
                         )));
                     }
@@ -482,6 +495,11 @@ impl Runner {
             }
         }
         h
+    }
+
+    /// The interface fields, each with no residual yet.
+    pub fn residual_max(&self) -> Vec<FieldMax> {
+        self.fields.iter().map(|f| FieldMax::new(&f.name)).collect()
     }
 
     pub fn coupling_header(&self) -> Vec<String> {
@@ -527,6 +545,15 @@ impl Runner {
             (Scheme::Explicit, false) => "explicit staggered".into(),
             (Scheme::Implicit, false) => format!("implicit {:?}, {acc}", self.mode).to_lowercase(),
         }
+    }
+}
+
+/// The field whose residual is largest (relative to its values), for messages.
+fn largest(fields: &[Field], residuals: &[FieldResidual]) -> String {
+    match fields.iter().zip(residuals).max_by(|a, b| a.1.relative.total_cmp(&b.1.relative)) {
+        Some((f, r)) if fields.len() > 1 => format!("; largest on field '{}' (relative {:.3e})", f.name, r.relative),
+        Some((f, _)) => format!("; field '{}'", f.name),
+        None => String::new(),
     }
 }
 

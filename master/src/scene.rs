@@ -156,6 +156,10 @@ pub struct CouplingSpec {
     /// A residual this many times the first of the step means divergence.
     #[serde(default = "divergence")]
     pub divergence: f64,
+    /// Explicit coupling: the largest relative residual one pass may leave on an interface
+    /// field; a step that leaves more ends the run as diverged (`inf`: no limit).
+    #[serde(default = "explicit_max_residual")]
+    pub explicit_max_residual: Spanned<f64>,
     #[serde(default)]
     pub convergence: Vec<ConvergenceSpec>,
 }
@@ -188,6 +192,12 @@ fn filter() -> f64 {
 }
 fn divergence() -> f64 {
     1e6
+}
+fn explicit_max_residual() -> Spanned<f64> {
+    // tube-1d, explicit with predictor 0, leaves 3.2e-4, 9.5e-4, 1.6e-3 ... up to 7.6e-3 on the
+    // wall area and its peak pressure is 44% below the implicit one: a relative residual of
+    // 1e-3 is already a visible error in the solution.
+    Spanned::new(0..0, 1e-3)
 }
 
 impl Default for CouplingSpec {

@@ -91,12 +91,21 @@ fn explicit_coupling_makes_one_pass_and_reports_its_residual() {
     let pair = AffinePair::new();
     let dir = scratch("explicit");
     let scene = dir.join("pair.toml");
-    std::fs::write(&scene, pair.scene(3, 0.0, "").replace("scheme = \"implicit\"", "scheme = \"explicit\"")).unwrap();
+    std::fs::write(&scene, pair.scene(3, 0.0, "explicit_max_residual = inf").replace("scheme = \"implicit\"", "scheme = \"explicit\"")).unwrap();
     let out = run(&scene, &dir.join("run"), &[]);
     assert!(out.status.success(), "{}", stderr(&out));
     let (_, rows) = csv(&dir.join("run/coupling.csv"));
     assert!(rows.iter().all(|r| r[1] == 1.0));
     assert!(rows[0][2] > 1.0, "a single pass leaves the residual of the fixed point");
+    let max = rows.iter().map(|r| r[3]).fold(0.0, f64::max);
+    let reported = summary(&dir.join("run"))["residual_max"][0]["relative"].as_f64().unwrap();
+    assert!((reported - max).abs() <= 4.0 * f64::EPSILON * max, "{reported} against {max}");
+    // With the default limit (a relative 1e-3), the first step's pass is already too far off.
+    let out = run(&scene, &dir.join("limited"), &["--set", "coupling.explicit_max_residual=1e-3"]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    let s = summary(&dir.join("limited"));
+    assert_eq!((s["status"].as_str(), s["steps"].as_u64()), (Some("diverged"), Some(0)));
+    assert!(s["message"].as_str().unwrap().contains("at step 0 (t = 0): explicit coupling left a relative residual"), "{s}");
 }
 
 #[test]
@@ -104,22 +113,7 @@ fn a_component_without_get_and_set_state_is_refused_in_the_implicit_group() {
     // The check reads the capability flag from the modelDescription; a copy of the affine FMU
     // with the flag cleared stands in for a third-party FMU without rollback.
     let dir = scratch("no-state");
-    let fmu = dir.join("nostate.fmu");
-    let src = std::fs::File::open(fmu_dir().join("affine.fmu")).unwrap();
-    let mut zin = zip::ZipArchive::new(src).unwrap();
-    let mut zout = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
-    for i in 0..zin.len() {
-        let mut f = zin.by_index(i).unwrap();
-        let name = f.name().to_string();
-        let mut data = Vec::new();
-        std::io::Read::read_to_end(&mut f, &mut data).unwrap();
-        if name == "modelDescription.xml" {
-            data = String::from_utf8(data).unwrap().replace("canGetAndSetFMUstate=\"true\"", "canGetAndSetFMUstate=\"false\"").into_bytes();
-        }
-        zout.start_file(name, zip::write::SimpleFileOptions::default()).unwrap();
-        std::io::Write::write_all(&mut zout, &data).unwrap();
-    }
-    zout.finish().unwrap();
+    copy_fmu(&fmu_dir().join("affine.fmu"), &dir.join("nostate.fmu"), |md| md.replace("canGetAndSetFMUstate=\"true\"", "canGetAndSetFMUstate=\"false\""));
     let text = AffinePair::new().scene(1, 0.0, "").replace("[components.b]\nfmu = \"affine\"", "[components.b]\npath = \"nostate.fmu\"");
     std::fs::write(dir.join("pair.toml"), text).unwrap();
     let out = master(&["check", dir.join("pair.toml").to_str().unwrap()]);

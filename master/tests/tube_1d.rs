@@ -52,16 +52,65 @@ fn tissue_support_stiffens_the_tube_as_the_tube_law_says() {
     assert!((c - expected).abs() / expected < 0.03, "{c} vs {expected}");
 }
 
+/// Equal up to the last bit, which serde_json's parser (without float_roundtrip) may miss.
+fn same(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 4.0 * f64::EPSILON * b.abs()
+}
+
+/// The largest relative residual in a run's coupling.csv, and the number of its rows.
+fn coupling_residuals(dir: &std::path::Path) -> (f64, usize) {
+    let (h, rows) = csv(&dir.join("coupling.csv"));
+    let col = column(&h, "wall.wall.area.residual_rel");
+    (rows.iter().map(|r| r[col]).fold(0.0, f64::max), rows.len())
+}
+
+/// Explicit coupling blows up on the tube (added mass 40 times the wall's): the run ends as
+/// diverged at the first step whose pass leaves more than coupling.explicit_max_residual,
+/// names the field, the step and the growth, and writes no step after it (with predictor 1
+/// the values reached 8.9e15 dyn/cm² before the fluid failed; issue 18, point 5).
 #[test]
-fn explicit_coupling_fails_on_the_tube_and_the_master_says_where() {
-    let dir = scratch("tube-1d-explicit");
-    let out = run(&scene(), &dir, &["--set", "coupling.scheme=explicit", "--set", "coupling.predictor=1"]);
-    assert!(!out.status.success(), "explicit coupling should not survive the added mass");
-    let err = stderr(&out);
-    assert!(err.contains("component 'fluid' failed at step") && err.contains("results up to step"), "{err}");
+fn explicit_coupling_ends_as_diverged_before_its_values_leave_physics() {
+    for predictor in ["0", "1"] {
+        let dir = scratch(&format!("tube-1d-explicit-{predictor}"));
+        let out = run(&scene(), &dir, &["--set", "coupling.scheme=explicit", "--set", &format!("coupling.predictor={predictor}")]);
+        assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+        let s = summary(&dir);
+        assert_eq!(s["status"], "diverged");
+        let message = s["message"].as_str().unwrap();
+        assert!(message.contains("at step 2 (t = ") && message.contains("field 'wall.wall.area'") && message.contains("coupling.explicit_max_residual = 1e-3"), "{message}");
+        // Measured: relative 3.2e-4 -> 9.5e-4 -> 1.6e-3 (predictor 0) or 6.4e-2 (predictor 1).
+        assert!(message.contains("3.197e-4 -> 9.510e-4 -> "), "{message}");
+        assert_eq!(s["steps"], 2);
+        let (max, rows) = coupling_residuals(&dir);
+        assert_eq!(rows, 2, "only the accepted steps are in coupling.csv");
+        assert!(max <= 1e-3, "{max}");
+        assert_eq!(s["residual_max"][0]["field"], "wall.wall.area");
+        assert!(same(s["residual_max"][0]["relative"].as_f64().unwrap(), max));
+        let (h, series) = csv(&dir.join("series.csv"));
+        assert_eq!(series.len(), 3, "the initial row and the two accepted steps");
+        let p = column(&h, "fluid.probe[1].pressure");
+        assert!(series.iter().all(|r| r[p].abs() < 2.0 * AMPLITUDE), "no non-physical pressure is written");
+    }
+}
+
+/// Without the limit the explicit run goes to the end (predictor 0) and summary.json says
+/// what it left: the largest relative residual of coupling.csv, 7.6e-3 (issue 18: status ok
+/// with the peak pressure 44% below the implicit one).
+#[test]
+fn explicit_coupling_reports_the_largest_residual_it_leaves() {
+    let dir = scratch("tube-1d-explicit-nolimit");
+    let out = run(&scene(), &dir, &["--set", "coupling.scheme=explicit", "--set", "coupling.explicit_max_residual=inf"]);
+    assert!(out.status.success(), "{}", stderr(&out));
     let s = summary(&dir);
-    assert_eq!(s["status"], "error");
-    assert!(s["steps"].as_u64().unwrap() < 20, "it fails within the first steps");
+    assert_eq!(s["status"], "ok");
+    let (max, rows) = coupling_residuals(&dir);
+    assert_eq!(rows, 400);
+    let m = &s["residual_max"][0];
+    assert!(same(m["relative"].as_f64().unwrap(), max));
+    assert!((7.5e-3..7.7e-3).contains(&max), "{max}");
+    let (h, rows) = csv(&dir.join("coupling.csv"));
+    let at = rows.iter().find(|r| r[column(&h, "wall.wall.area.residual_rel")] == max).unwrap()[0];
+    assert!(same(m["time"].as_f64().unwrap(), at));
 }
 
 /// A short run of the tube as the stability map makes it (docs/stability-1d.md).

@@ -5,6 +5,7 @@
 pub mod aitken;
 pub mod constant;
 pub mod convergence;
+pub mod explicit;
 pub mod iqn_ils;
 pub mod predictor;
 

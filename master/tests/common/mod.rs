@@ -40,6 +40,25 @@ pub fn run(scene: &Path, out: &Path, extra: &[&str]) -> Output {
     master(&args)
 }
 
+/// Copy the FMU `src` to `dst` with its modelDescription.xml edited by `edit`: a stand-in for
+/// a third-party FMU that declares other capabilities, another GUID or another FMI version.
+pub fn copy_fmu(src: &Path, dst: &Path, edit: impl Fn(String) -> String) {
+    let mut zin = zip::ZipArchive::new(std::fs::File::open(src).unwrap()).unwrap();
+    let mut zout = zip::ZipWriter::new(std::fs::File::create(dst).unwrap());
+    for i in 0..zin.len() {
+        let mut f = zin.by_index(i).unwrap();
+        let name = f.name().to_string();
+        let mut data = Vec::new();
+        std::io::Read::read_to_end(&mut f, &mut data).unwrap();
+        if name == "modelDescription.xml" {
+            data = edit(String::from_utf8(data).unwrap()).into_bytes();
+        }
+        zout.start_file(name, zip::write::SimpleFileOptions::default()).unwrap();
+        std::io::Write::write_all(&mut zout, &data).unwrap();
+    }
+    zout.finish().unwrap();
+}
+
 /// A CSV file as its header and rows of numbers.
 pub fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

@@ -1,0 +1,69 @@
+//! `master check` says what `master run` would refuse, before a run starts (issue 18, point
+//! 6): time grids that never end, take no step or miss the stop time, and what only the FMUs
+//! can say, a parameter they refuse or a GUID that is not theirs.
+
+mod common;
+
+use common::*;
+
+fn windkessel() -> std::path::PathBuf {
+    root().join("scenes/windkessel-0d.toml")
+}
+
+fn check(scene: &std::path::Path, set: &[&str]) -> std::process::Output {
+    let mut args = vec!["check", scene.to_str().unwrap()];
+    for s in set {
+        args.extend(["--set", s]);
+    }
+    master(&args)
+}
+
+#[test]
+fn grids_that_never_end_take_no_step_or_miss_stop_are_refused_by_check_and_run() {
+    let dir = scratch("check-grid");
+    let cases = [
+        ("time.stop=inf", "windkessel-0d.toml:19: time.stop = inf must be finite"),
+        ("time.step=1e-300", "windkessel-0d.toml:20: time.step = 1e-300 gives 8.955e300 steps"),
+        ("time.step=inf", "windkessel-0d.toml:20: time.step = inf must be positive and finite"),
+        ("time.step=10.0", "the run would take no step"),
+        // 29850.75 steps: the last would overshoot stop; the message offers the nearest that divide.
+        ("time.step=3e-4", "does not divide time.stop − time.start = 8.955223880597014 (29850.746269 steps)"),
+    ];
+    for (i, (set, expected)) in cases.iter().enumerate() {
+        let out = check(&windkessel(), &[set]);
+        assert_eq!(out.status.code(), Some(1), "{set}: {}", stderr(&out));
+        assert!(stderr(&out).contains(expected), "{set}: {}", stderr(&out));
+        let run_dir = dir.join(format!("run{i}"));
+        let out = run(&windkessel(), &run_dir, &["--set", set]);
+        assert_eq!(out.status.code(), Some(1), "{set}: {}", stderr(&out));
+        assert!(stderr(&out).contains(expected), "{set}: {}", stderr(&out));
+        assert!(!run_dir.exists(), "a refused scene starts no run");
+    }
+    let out = check(&windkessel(), &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("10000 steps; ok"));
+}
+
+#[test]
+fn check_initializes_the_fmus_so_refused_parameters_and_guids_show_before_a_run() {
+    let outlet4 = |rp: &str| format!("components.outlet4.parameters={{ Rp = {rp}, Rd = 2500.0, C = 3.17e-4, Pd = 0.0, P0 = 1.0666e5 }}");
+    let out = check(&windkessel(), &[&outlet4("nan")]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("component 'outlet4' failed at initialization (t = 0): fmi2SetReal returned fmi2Error") && stderr(&out).contains("NaN for 'Rp'"), "{}", stderr(&out));
+    let out = check(&windkessel(), &[&outlet4("-150.0")]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("parameter 'Rp' = -150 dyn.s/cm5 is invalid: valid range is [0, inf)"), "{}", stderr(&out));
+
+    // A modelDescription whose GUID is not the binary's: the FMU refuses to instantiate.
+    let dir = scratch("check-guid");
+    copy_fmu(&fmu_dir().join("rcr.fmu"), &dir.join("other-guid.fmu"), |md| {
+        let start = md.find("guid=\"").unwrap() + 6;
+        let end = start + md[start..].find('"').unwrap();
+        format!("{}{{00000000-0000-0000-0000-000000000000}}{}", &md[..start], &md[end..])
+    });
+    let text = std::fs::read_to_string(windkessel()).unwrap().replace("[components.outlet4]\nfmu = \"rcr\"", "[components.outlet4]\npath = \"other-guid.fmu\"");
+    std::fs::write(dir.join("wk.toml"), text).unwrap();
+    let out = check(&dir.join("wk.toml"), &[]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("component 'outlet4': fmi2Instantiate returned fmi2Error") && stderr(&out).contains("GUID"), "{}", stderr(&out));
+}
