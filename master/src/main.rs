@@ -12,6 +12,7 @@ mod plot;
 mod run;
 mod rundir;
 mod scene;
+mod stop;
 mod timegrid;
 
 use std::io::{IsTerminal, Write};
@@ -151,7 +152,10 @@ fn run_command(run: RunArgs, args: SceneArgs) -> Result<ExitCode, String> {
     let summary = driver::run(&loaded, bound, &opts)?;
     match summary.status {
         // driver::run ends every status it returns; Running only stays in a killed run's summary.
-        output::Status::Ok | output::Status::Running => {
+        output::Status::Ok | output::Status::Running | output::Status::Stopped => {
+            if summary.status == output::Status::Stopped {
+                eprintln!("{}", summary.message.as_deref().unwrap_or("stopped by a component"));
+            }
             eprintln!(
                 "{}: {} steps, {} iterations ({:.2} per step), {:.2} s; results in {}",
                 loaded.name,

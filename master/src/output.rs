@@ -95,6 +95,8 @@ pub enum Status {
     /// Written at the start, so that a run killed before its end still says what it was.
     Running,
     Ok,
+    /// A component asked to terminate (fmi2Discard, then fmi2Terminated): the run ended there.
+    Stopped,
     Diverged,
     Error,
 }

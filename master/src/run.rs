@@ -71,10 +71,10 @@ pub(crate) struct MasterState {
 
 /// Where in the run a call failed, for messages.
 #[derive(Clone, Copy)]
-struct At {
-    step: u64,
-    t: f64,
-    iteration: usize,
+pub(crate) struct At {
+    pub step: u64,
+    pub t: f64,
+    pub iteration: usize,
 }
 
 impl std::fmt::Display for At {
@@ -87,7 +87,7 @@ impl std::fmt::Display for At {
     }
 }
 
-fn call_failed(c: &str, at: At, e: CallError) -> Failure {
+pub(crate) fn call_failed(c: &str, at: At, e: CallError) -> Failure {
     Failure::error(format!("component '{c}' failed at {at}: {e}"))
 }
 
@@ -97,6 +97,14 @@ impl Component {
         let r = f(&mut self.slave);
         self.time += start.elapsed();
         r
+    }
+
+    /// `fmi2DoStep(at.t, h)`; a discarded step may be the component's request to stop.
+    fn do_step(&mut self, at: At, h: f64) -> Result<(), Failure> {
+        match self.timed(|s| s.do_step(at.t, h)) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(crate::stop::step_failed(&self.slave, &self.name, at, h, e)),
+        }
     }
 }
 
@@ -324,9 +332,8 @@ impl Runner {
 
     fn step_component(&mut self, c: usize, at: At) -> Result<(), Failure> {
         self.set_inputs(c, at)?;
-        let (t, h) = (at.t, self.h);
-        let comp = &mut self.components[c];
-        comp.timed(|s| s.do_step(t, h).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+        let h = self.h;
+        self.components[c].do_step(at, h)?;
         self.read_outputs(c, at, true)
     }
 
@@ -361,13 +368,13 @@ impl Runner {
                 for i in 0..self.group.len() {
                     self.set_inputs(self.group[i], at)?;
                 }
-                let (t, h) = (at.t, self.h);
+                let h = self.h;
                 let group = self.group.clone();
                 let mut members: Vec<&mut Component> = self.components.iter_mut().enumerate().filter(|(i, _)| group.contains(i)).map(|(_, c)| c).collect();
                 let results: Vec<Result<(), Failure>> = std::thread::scope(|scope| {
                     let handles: Vec<_> = members
                         .iter_mut()
-                        .map(|comp| scope.spawn(move || comp.timed(|s| s.do_step(t, h).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))))
+                        .map(|comp| scope.spawn(move || comp.do_step(at, h)))
                         .collect();
                     handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(Failure::error("a component thread panicked".into())))).collect()
                 });

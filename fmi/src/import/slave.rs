@@ -234,6 +234,20 @@ impl Slave {
         // SAFETY: live instance.
         self.check("fmi2DoStep", unsafe { (self.library.functions.fmi2DoStep)(self.component, tc, h, fmi2True) })
     }
+    /// `fmi2GetBooleanStatus`, for example `fmi2Terminated` after a step returned fmi2Discard.
+    pub fn get_boolean_status(&self, kind: fmi2StatusKind) -> Result<bool, CallError> {
+        let mut v: fmi2Boolean = fmi2False;
+        // SAFETY: live instance; v is a valid out-pointer.
+        let s = unsafe { (self.library.functions.fmi2GetBooleanStatus)(self.component, kind, &mut v) };
+        self.check("fmi2GetBooleanStatus", s).map(|_| v != fmi2False)
+    }
+    /// `fmi2GetRealStatus`, for example `fmi2LastSuccessfulTime` after a discarded step.
+    pub fn get_real_status(&self, kind: fmi2StatusKind) -> Result<f64, CallError> {
+        let mut v = 0.0;
+        // SAFETY: live instance; v is a valid out-pointer.
+        let s = unsafe { (self.library.functions.fmi2GetRealStatus)(self.component, kind, &mut v) };
+        self.check("fmi2GetRealStatus", s).map(|_| v)
+    }
     pub fn directional_derivative(&self, unknown: &[u32], known: &[u32], seed: &[f64], out: &mut [f64]) -> Result<fmi2Status, CallError> {
         assert!(known.len() == seed.len() && unknown.len() == out.len());
         // SAFETY: live instance; array lengths as asserted.
