@@ -67,3 +67,21 @@ variables = ["stair.level", "inflow.flow"]
     assert_eq!(rows.last().unwrap()[column(&h, "stair.level")], 3.0);
     assert!(dir.join("run/series.svg").exists(), "a stopped run is drawn like a finished one");
 }
+
+/// An FMI 3.0 FMU was refused with "missing field `@guid`"; the master says it is FMI 3.0
+/// and that it supports FMI 2.0 only, in `info` as in a scene.
+#[test]
+fn an_fmi_3_fmu_is_refused_as_one() {
+    let dir = scratch("third-party-fmi3");
+    let fmu = dir.join("fmi3.fmu");
+    copy_fmu(&fmu_dir().join("rcr.fmu"), &fmu, |md| md.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"").replace(" guid=", " instantiationToken="));
+    let out = Command::new(env!("CARGO_BIN_EXE_master")).arg("info").arg(&fmu).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("fmiVersion=\"3.0\": this is an FMI 3 FMU, and the master supports FMI 2.0 only"), "{}", stderr(&out));
+    let text = std::fs::read_to_string(root().join("scenes/windkessel-0d.toml")).unwrap().replace("[components.outlet4]\nfmu = \"rcr\"", "[components.outlet4]\npath = \"fmi3.fmu\"");
+    std::fs::write(dir.join("wk.toml"), text).unwrap();
+    let out = master(&["check", dir.join("wk.toml").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(err.contains("component 'outlet4'") && err.contains("fmi3.fmu") && err.contains("supports FMI 2.0 only"), "{err}");
+}

@@ -274,6 +274,26 @@ mod tests {
             r#"<fmiModelDescription fmiVersion="3.0" modelName="a" guid="g"><ModelVariables/><ModelStructure/></fmiModelDescription>"#,
         )
         .unwrap_err();
-        assert!(e.to_string().contains("only FMI 2.0"), "{e}");
+        assert!(e.to_string().contains("supports FMI 2.0 only"), "{e}");
+    }
+
+    /// An FMI 3.0 description as the Reference-FMUs ship it: no guid, an instantiationToken,
+    /// typed variable elements. It was refused with "missing field `@guid`" (issue 18, point 16).
+    #[test]
+    fn an_fmi_3_description_is_refused_as_fmi_3() {
+        let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="BouncingBall" instantiationToken="{1AE5E10D-9521-4DE3-80B9-D0EAAA7D5AF1}">
+  <CoSimulation modelIdentifier="BouncingBall" canHandleVariableCommunicationStepSize="true"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="0" causality="independent" variability="continuous"/>
+    <Float64 name="h" valueReference="1" causality="output" variability="continuous" initial="exact" start="1"/>
+  </ModelVariables>
+  <ModelStructure><Output valueReference="1"/></ModelStructure>
+</fmiModelDescription>"#;
+        let e = ModelDescription::from_xml(xml).unwrap_err().to_string();
+        assert!(e.contains("fmiVersion=\"3.0\": this is an FMI 3 FMU, and the master supports FMI 2.0 only"), "{e}");
+        assert!(!e.contains("guid"), "{e}");
+        let e = ModelDescription::from_xml(&xml.replace("3.0", "1.0")).unwrap_err().to_string();
+        assert!(e.contains("FMI 1 FMU"), "{e}");
     }
 }

@@ -371,14 +371,23 @@ impl ModelDescription {
     /// Parse a modelDescription.xml. Elements and attributes this model does not know are ignored;
     /// a missing required attribute or a value of the wrong type is reported with its name.
     pub fn from_xml(xml: &str) -> Result<Self, ReadError> {
+        // The version first: an FMI 3.0 description has no guid (it has an instantiationToken)
+        // and other elements, so reading it as 2.0 would name a missing field, not the cause.
+        #[derive(Deserialize)]
+        struct Version {
+            #[serde(rename = "@fmiVersion")]
+            fmi_version: Option<String>,
+        }
+        if let Ok(Version { fmi_version: Some(v) }) = quick_xml::de::from_str::<Version>(xml) {
+            if !v.starts_with("2.") {
+                return Err(ReadError(format!(
+                    "modelDescription.xml declares fmiVersion=\"{v}\": this is an FMI {} FMU, and the master supports FMI 2.0 only; use the FMU's FMI 2.0 version if its tool exports one",
+                    v.split('.').next().unwrap_or(&v)
+                )));
+            }
+        }
         let md: ModelDescription = quick_xml::de::from_str(xml)
             .map_err(|e| ReadError(format!("modelDescription.xml is not a valid FMI 2.0 model description: {e}")))?;
-        if !md.fmi_version.starts_with("2.") {
-            return Err(ReadError(format!(
-                "modelDescription.xml declares fmiVersion=\"{}\"; only FMI 2.0 is supported",
-                md.fmi_version
-            )));
-        }
         for (i, v) in md.model_variables.variables.iter().enumerate() {
             if v.base_type().is_none() {
                 return Err(ReadError(format!(
