@@ -134,16 +134,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
             _ => return Err(err(&span, format!("component '{}' needs exactly one of fmu = \"<project component>\" or path = \"<file.fmu>\"", name.get_ref()))),
         };
         if !source.is_file() {
-            let hint = if spec.config.is_some() {
-                format!("; components with a config are packaged per scene: run `cargo xtask run {}`", loaded.origin.display())
-            } else if spec.fmu.is_some() {
-                let known: Vec<String> = std::fs::read_dir(&places.fmu_dir)
-                    .map(|d| d.filter_map(|e| e.ok()).filter_map(|e| e.file_name().to_str().and_then(|n| n.strip_suffix(".fmu")).map(String::from)).collect())
-                    .unwrap_or_default();
-                format!("; packaged components in {}: {} (cargo xtask run packages them)", places.fmu_dir.display(), if known.is_empty() { "none".into() } else { known.join(", ") })
-            } else {
-                String::new()
-            };
+            let hint = if spec.path.is_some() { String::new() } else { crate::locate::missing_hint(loaded, spec, name.get_ref(), &places.fmu_dir) };
             return Err(err(&span, format!("component '{}': {} does not exist{hint}", name.get_ref(), source.display())));
         }
         let fmu = Fmu::unpack(&source, &places.unpack_dir.join(name.get_ref())).map_err(|e| err(&span, format!("component '{}': {e}", name.get_ref())))?;

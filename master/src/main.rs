@@ -7,6 +7,7 @@ mod coupling;
 mod demo;
 mod driver;
 mod info;
+mod locate;
 mod output;
 mod plot;
 mod run;

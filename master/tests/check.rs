@@ -67,3 +67,27 @@ fn check_initializes_the_fmus_so_refused_parameters_and_guids_show_before_a_run(
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("component 'outlet4': fmi2Instantiate returned fmi2Error") && stderr(&out).contains("GUID"), "{}", stderr(&out));
 }
+
+/// A renamed or copied scene, or a scene run outside the workspace, finds no packaged
+/// components; the message says why and names both fixes (issue 18, point 18).
+#[test]
+fn missing_packaged_components_name_the_fix() {
+    let dir = scratch("check-renamed");
+    let copy = dir.join("my-tube.toml");
+    std::fs::copy(root().join("scenes/tube-1d.toml"), &copy).unwrap();
+    let out = check(&copy, &[]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(err.contains("scenes/my-tube/fluid.fmu does not exist") && err.contains("under the file's name ('my-tube')"), "{err}");
+    assert!(err.contains("'fluid' is packaged for") && err.contains("other scene file"), "{err}");
+    assert!(err.contains(&format!("cargo xtask run {}", copy.display())) && err.contains("--fmu-dir"), "{err}");
+
+    // Outside the workspace, without --fmu-dir, there is no target/fmu to find.
+    let outside = std::env::temp_dir().join(format!("master-check-outside-{}", std::process::id()));
+    std::fs::create_dir_all(&outside).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_master")).arg("check").arg(root().join("scenes/windkessel-0d.toml")).current_dir(&outside).output().unwrap();
+    let _ = std::fs::remove_dir_all(&outside);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(err.contains("there is no folder of packaged components at target/fmu") && err.contains("pass --fmu-dir"), "{err}");
+}

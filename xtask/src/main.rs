@@ -138,16 +138,65 @@ fn main() -> Result<()> {
             if let Some(scene) = scene {
                 package::package_scene(&root().join(scene), &overrides)?;
             }
-            // Without --out the run goes to runs/<scene>/, this task's own folder, which each
-            // run replaces; a folder named with --out is the master's rule: new or empty, or --overwrite.
-            let own_dir = !args.iter().any(|a| a == "--out" || a.starts_with("--out=") || a == "--restart" || a.starts_with("--restart=") || a == "--overwrite");
-            let overwrite = own_dir.then_some("--overwrite");
-            run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "run"]).args(args).args(overwrite))
+            run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "run"]).args(master_run_args(&args, &target_dir().join("fmu"))))
         }
         Task::Demo { args } => {
             package::package_all()?;
-            run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "demo"]).args(args))
+            let fmu = target_dir().join("fmu");
+            // The demo's defaults are target/fmu/*.fmu, relative; packaging wrote under target_dir().
+            let mut extra = Vec::new();
+            for (flag, name) in [("--inflow", "inflow.fmu"), ("--outlet", "rcr.fmu")] {
+                if !has_flag(&args, flag) {
+                    extra.extend([flag.into(), fmu.join(name).into_os_string()]);
+                }
+            }
+            run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "demo"]).args(args).args(extra))
         }
+    }
+}
+
+/// Whether `args` give `flag`, as `--flag value` or `--flag=value`.
+fn has_flag(args: &[String], flag: &str) -> bool {
+    args.iter().any(|a| a == flag || a.strip_prefix(flag).is_some_and(|rest| rest.starts_with('=')))
+}
+
+/// The arguments of `master run` for `cargo xtask run ARGS`. Without --out the run goes to
+/// runs/<scene>/, this task's own folder, which each run replaces (--overwrite); a folder
+/// named with --out is the master's rule: new or empty, or --overwrite. The packaged
+/// components are where this task wrote them, `fmu_dir`, which is not the master's default
+/// (target/fmu of the workspace) when CARGO_TARGET_DIR is set: so it is passed, unless given
+/// or the run is a restart.
+fn master_run_args(args: &[String], fmu_dir: &Path) -> Vec<std::ffi::OsString> {
+    let mut out: Vec<std::ffi::OsString> = args.iter().map(Into::into).collect();
+    if !["--out", "--restart", "--overwrite"].iter().any(|f| has_flag(args, f)) {
+        out.push("--overwrite".into());
+    }
+    // A restart binds the folder its run recorded (origin.json).
+    if !has_flag(args, "--fmu-dir") && !has_flag(args, "--restart") {
+        out.extend(["--fmu-dir".into(), fmu_dir.as_os_str().to_owned()]);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(a: &[&str]) -> Vec<String> {
+        a.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn run_passes_the_folder_it_packaged_into_and_overwrites_only_its_own_folder() {
+        let fmu = Path::new("/elsewhere/target/fmu");
+        let got = master_run_args(&args(&["scenes/tube-1d.toml", "--set", "time.stop=0.01"]), fmu);
+        assert_eq!(got, ["scenes/tube-1d.toml", "--set", "time.stop=0.01", "--overwrite", "--fmu-dir", "/elsewhere/target/fmu"]);
+        let got = master_run_args(&args(&["scenes/tube-1d.toml", "--out=x"]), fmu);
+        assert_eq!(got, ["scenes/tube-1d.toml", "--out=x", "--fmu-dir", "/elsewhere/target/fmu"]);
+        let got = master_run_args(&args(&["scenes/a.toml", "--fmu-dir", "mine"]), fmu);
+        assert_eq!(got, ["scenes/a.toml", "--fmu-dir", "mine", "--overwrite"]);
+        assert_eq!(master_run_args(&args(&["--restart", "runs/x"]), fmu), ["--restart", "runs/x"]);
+        assert!(!has_flag(&args(&["--output"]), "--out"));
     }
 }
 
