@@ -19,6 +19,8 @@ pub struct Options {
     /// Continue from the checkpoint in `out_dir`.
     pub restart: bool,
     pub progress: bool,
+    /// Said at the start (`warnings::of`), kept in the summary.
+    pub warnings: Vec<String>,
 }
 
 /// The two CSV files are written, both at the same accepted step, when they hold this many
@@ -55,6 +57,7 @@ pub fn run(loaded: &LoadedScene, bound: Bound, opts: &Options) -> Result<Summary
     let dir = &opts.out_dir;
     let identity = Identity::of(loaded, &bound);
     let mut summary = Summary::running(&loaded.name);
+    summary.warnings = opts.warnings.clone();
     if !opts.restart {
         let scene = dir.join("scene.toml");
         std::fs::write(&scene, &loaded.text).map_err(|e| format!("cannot write {}: {e}", scene.display()))?;

@@ -15,6 +15,7 @@ mod rundir;
 mod scene;
 mod stop;
 mod timegrid;
+mod warnings;
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -149,7 +150,11 @@ fn run_command(run: RunArgs, args: SceneArgs) -> Result<ExitCode, String> {
         rundir::Origin::new(scene, &args.fmu_dir.clone().unwrap_or_else(bind::default_fmu_dir)).write(&out_dir)?;
     }
     bind::set_output_dirs(&mut bound, &out_dir);
-    let opts = driver::Options { out_dir: out_dir.clone(), checkpoint_every: run.checkpoint_every, restart, progress: !run.quiet && std::io::stderr().is_terminal() };
+    let warnings = warnings::of(&loaded, &bound);
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    let opts = driver::Options { out_dir: out_dir.clone(), checkpoint_every: run.checkpoint_every, restart, progress: !run.quiet && std::io::stderr().is_terminal(), warnings };
     let summary = driver::run(&loaded, bound, &opts)?;
     match summary.status {
         // driver::run ends every status it returns; Running only stays in a killed run's summary.
@@ -203,6 +208,9 @@ fn main() -> ExitCode {
         Command::Check { scene, args } => load_and_bind(&scene, &args).and_then(|(loaded, bound)| {
             let description = loaded.scene.scene.description.trim();
             let mut text = if description.is_empty() { String::new() } else { format!("{description}\n") };
+            for w in warnings::of(&loaded, &bound) {
+                eprintln!("warning: {w}");
+            }
             text += &format!("{}: {} components, {} connections, {} outputs, {} steps; ok\n", loaded.name, bound.components.len(), bound.links.len(), bound.outputs.len(), bound.grid.steps);
             // What only the FMUs can say (a GUID that does not match, a parameter out of its
             // range or NaN): instantiate and initialize every component, without a step.

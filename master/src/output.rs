@@ -113,6 +113,9 @@ pub struct Summary {
     pub status: Status,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
+    /// What the scene allows but may not mean (`master/src/warnings.rs`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
     pub scheme: String,
     pub steps: u64,
     pub iterations_total: u64,
@@ -176,6 +179,7 @@ impl Summary {
             scene: scene.to_string(),
             status: Status::Running,
             message: None,
+            warnings: Vec::new(),
             scheme: String::new(),
             steps: 0,
             iterations_total: 0,

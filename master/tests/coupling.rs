@@ -159,3 +159,32 @@ fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
         std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
     }
 }
+
+/// A group member that cannot interpolate its inputs only ever sees their start-of-step
+/// values: its links stay explicit while the iteration looks converged. `check` and the start
+/// of a run say so, and summary.json keeps it (issue 18, point 17).
+#[test]
+fn a_held_input_member_of_the_implicit_group_is_warned_about() {
+    let dir = scratch("held-input");
+    copy_fmu(&fmu_dir().join("affine.fmu"), &dir.join("held.fmu"), |md| md.replace("canInterpolateInputs=\"true\"", "canInterpolateInputs=\"false\""));
+    let text = AffinePair::new().scene(2, 0.0, "").replace("[components.b]\nfmu = \"affine\"", "[components.b]\npath = \"held.fmu\"");
+    let scene = dir.join("pair.toml");
+    std::fs::write(&scene, text).unwrap();
+    let expected = "warning: component 'b' is in the implicit group but its FMU does not declare canInterpolateInputs: it sees its inputs from the group (a.y -> b.u) at the start of each step only";
+    let out = master(&["check", scene.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains(expected), "{}", stderr(&out));
+    let out = run(&scene, &dir.join("run"), &[]);
+    assert!(stderr(&out).contains(expected), "{}", stderr(&out));
+    let s = summary(&dir.join("run"));
+    assert!(s["warnings"][0].as_str().unwrap().starts_with(&expected["warning: ".len()..]), "{s}");
+    // The project's affine declares it: no warning.
+    let out = master(&["check", pair_scene_plain(&dir).to_str().unwrap()]);
+    assert!(out.status.success() && !stderr(&out).contains("warning"), "{}", stderr(&out));
+}
+
+fn pair_scene_plain(dir: &std::path::Path) -> std::path::PathBuf {
+    let scene = dir.join("plain.toml");
+    std::fs::write(&scene, AffinePair::new().scene(2, 0.0, "")).unwrap();
+    scene
+}
