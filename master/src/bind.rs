@@ -50,6 +50,8 @@ pub struct Port {
     pub name: String,
     pub vrs: Vec<u32>,
     pub unit: Option<String>,
+    /// Real, Integer (Enumeration included) or Boolean: every element has this type.
+    pub kind: BaseType,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -181,17 +183,21 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
             if v.causality() != want {
                 return Err(err(&span, format!("'{}' has causality {:?}, but {:?} is needed here ({:?} variables of '{cname}': {})", v.name, v.causality(), want, want, names(&of_kind))));
             }
-            if v.base_type() != Some(BaseType::Real) {
-                return Err(err(&span, format!("'{}' is not a Real variable; only Real variables can be connected", v.name)));
-            }
         }
-        Ok(Port { component: ci, name: text.get_ref().clone(), vrs: vars.iter().map(|v| v.value_reference).collect(), unit: vars[0].unit().map(String::from) })
+        let kind = port_kind(text.get_ref(), &vars).map_err(|m| err(&span, m))?;
+        Ok(Port { component: ci, name: text.get_ref().clone(), vrs: vars.iter().map(|v| v.value_reference).collect(), unit: vars[0].unit().map(String::from), kind })
     };
 
     let mut links: Vec<Link> = Vec::new();
     for c in &scene.connections {
         let from = port(&c.from, Causality::Output)?;
         let to = port(&c.to, Causality::Input)?;
+        if from.kind != to.kind {
+            return Err(err(&c.to.span(), format!("type mismatch: '{}' is {:?}, '{}' is {:?}; a connection joins variables of one type", from.name, from.kind, to.name, to.kind)));
+        }
+        if from.kind != BaseType::Real && c.factor != 1.0 {
+            return Err(err(&c.to.span(), format!("factor = {} on the {:?} connection '{}' -> '{}': only Real connections are scaled", c.factor, from.kind, from.name, to.name)));
+        }
         if from.vrs.len() != to.vrs.len() {
             return Err(err(&c.to.span(), format!("size mismatch: '{}' has {} elements, '{}' has {}", from.name, from.vrs.len(), to.name, to.vrs.len())));
         }
@@ -238,6 +244,22 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         return Err(SceneError { file: loaded.path.clone(), line: None, message: "output.every must be at least 1".into() });
     }
     Ok(Bound { components, links, outputs, group, grid })
+}
+
+/// The one type of a port's variables: Real, Integer or Boolean, which the master moves as
+/// numbers; a String has no number (a String parameter is set in `parameters`).
+fn port_kind(name: &str, vars: &[&ScalarVariable]) -> Result<BaseType, String> {
+    let kind = vars[0].base_type();
+    if let Some(v) = vars.iter().find(|v| v.base_type() != kind) {
+        return Err(format!("'{name}' mixes types: '{}' is {:?}, '{}' is {:?}", vars[0].name, kind, v.name, v.base_type()));
+    }
+    match kind {
+        Some(k @ (BaseType::Real | BaseType::Integer | BaseType::Boolean)) => Ok(k),
+        _ => Err(format!(
+            "'{}' is a String variable; connections and series.csv columns are Real, Integer or Boolean (a String parameter is set in the component's parameters)",
+            vars[0].name
+        )),
+    }
 }
 
 fn parameter(md: &ModelDescription, component: &str, name: &Spanned<String>, value: &Spanned<toml::Value>) -> Result<Parameter, String> {

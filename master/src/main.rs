@@ -15,6 +15,7 @@ mod rundir;
 mod scene;
 mod stop;
 mod timegrid;
+mod values;
 mod warnings;
 
 use std::io::{IsTerminal, Write};

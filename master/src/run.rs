@@ -10,12 +10,14 @@
 use std::time::{Duration, Instant};
 
 use fmi::import::{CallError, FmuState, Slave};
+use fmi::model_description::BaseType;
 use serde::{Deserialize, Serialize};
 
 use crate::bind::{Bound, Link, Parameter};
 use crate::coupling::convergence::{measure, Field, FieldResidual};
 use crate::coupling::{aitken::Aitken, constant::Constant, explicit::ExplicitLimit, iqn_ils::IqnIls, predictor::Predictor, Acceleration};
 use crate::output::{FieldMax, Status};
+use crate::values;
 use crate::scene::{AccelerationKind, LoadedScene, Mode, OnMaxIterations, Scheme};
 
 /// Why a run stopped early.
@@ -169,6 +171,13 @@ impl Runner {
             })
             .map(|(i, _)| i)
             .collect();
+        // The interface is predicted, relaxed and extrapolated: only Real values can be.
+        if let Some(l) = interface.iter().map(|&i| &bound.links[i]).find(|l| l.from.kind != BaseType::Real) {
+            return Err(Failure::error(format!(
+                "the {:?} connection '{}' -> '{}' feeds back within coupling.group, where the master predicts and relaxes the interface; only Real connections can: feed it forward (group order), or keep one of its components out of the group",
+                l.from.kind, l.from.name, l.to.name
+            )));
+        }
         let mut fields = Vec::new();
         let mut offset = 0;
         for &i in &interface {
@@ -267,7 +276,7 @@ impl Runner {
         for &c in &order {
             for l in self.links.iter().filter(|l| l.link.to.component == c && ready[l.link.from.component]) {
                 let comp = &mut self.components[c];
-                comp.timed(|s| s.set_real(&l.link.to.vrs, &l.at_tc).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+                comp.timed(|s| values::set(s, l.link.to.kind, &l.link.to.vrs, &l.at_tc)).map_err(|e| call_failed(&comp.name, at, e))?;
             }
             let comp = &mut self.components[c];
             comp.timed(|s| s.exit_initialization_mode().map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
@@ -283,7 +292,7 @@ impl Runner {
     fn read_link(&mut self, l: usize, at: At, end: bool) -> Result<(), Failure> {
         let ls = &mut self.links[l];
         let comp = &mut self.components[ls.link.from.component];
-        comp.timed(|s| s.get_real(&ls.link.from.vrs, &mut ls.buf).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+        comp.timed(|s| values::get(s, ls.link.from.kind, &ls.link.from.vrs, &mut ls.buf)).map_err(|e| call_failed(&comp.name, at, e))?;
         if let Some(k) = ls.buf.iter().position(|v| !v.is_finite()) {
             return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} at {at}", ls.link.from.name, k + 1, comp.name, ls.buf[k])));
         }
@@ -315,8 +324,10 @@ impl Runner {
         for ls in self.links.iter_mut().filter(|l| l.link.to.component == c) {
             let comp = &mut self.components[c];
             let vrs = &ls.link.to.vrs;
-            comp.timed(|s| s.set_real(vrs, &ls.at_tc).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
-            if comp.can_interpolate {
+            let kind = ls.link.to.kind;
+            comp.timed(|s| values::set(s, kind, vrs, &ls.at_tc)).map_err(|e| call_failed(&comp.name, at, e))?;
+            // Integer and Boolean inputs take no derivatives (they are piecewise constant).
+            if comp.can_interpolate && kind == BaseType::Real {
                 if ls.has_end {
                     for ((d, e), a) in ls.buf.iter_mut().zip(&ls.at_end).zip(&ls.at_tc) {
                         *d = (e - a) / h;
@@ -528,10 +539,10 @@ impl Runner {
             // Read straight into the row, which keeps its capacity from step to step.
             let start = row.len();
             row.resize(start + p.vrs.len(), 0.0);
-            let values = &mut row[start..];
-            comp.timed(|s| s.get_real(&p.vrs, values).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
-            if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-                return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} after step {} (t = {t})", p.name, k + 1, comp.name, values[k], at.step)));
+            let cells = &mut row[start..];
+            comp.timed(|s| values::get(s, p.kind, &p.vrs, cells)).map_err(|e| call_failed(&comp.name, at, e))?;
+            if let Some(k) = cells.iter().position(|v| !v.is_finite()) {
+                return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} after step {} (t = {t})", p.name, k + 1, comp.name, cells[k], at.step)));
             }
         }
         Ok(())

@@ -85,3 +85,65 @@ fn an_fmi_3_fmu_is_refused_as_one() {
     let err = stderr(&out);
     assert!(err.contains("component 'outlet4'") && err.contains("fmi3.fmu") && err.contains("supports FMI 2.0 only"), "{err}");
 }
+
+/// Integer, Boolean and String parameters, Integer and Boolean outputs as series.csv columns,
+/// and Integer and Boolean connections: "'counter' is not a Real variable; only Real
+/// variables can be connected" appeared even for an output column (issue 18, point 14).
+#[test]
+fn integer_boolean_and_string_variables_are_set_recorded_and_connected() {
+    let dir = scratch("third-party-types");
+    c_fmu("stair", &dir);
+    let scene = dir.join("types.toml");
+    let text = r#"[time]
+stop = 4.0
+step = 0.5
+
+[components.a]
+path = "stair.fmu"
+parameters = { stop_at = 100.0, step_by = 1, label = "first" }
+
+[components.b]
+path = "stair.fmu"
+parameters = { stop_at = 100, step_by = 3, label = "second" }
+
+[[connections]]
+from = "a.odd"
+to = "b.pause"
+
+[[connections]]
+from = "a.counter"
+to = "b.offset"
+
+[output]
+variables = ["a.counter", "a.odd", "b.counter", "b.shifted", "b.level"]
+"#;
+    std::fs::write(&scene, text).unwrap();
+    let out = run(&scene, &dir.join("run"), &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (h, rows) = csv(&dir.join("run/series.csv"));
+    let col = |name: &str| rows.iter().map(|r| r[column(&h, name)]).collect::<Vec<f64>>();
+    assert_eq!(col("a.counter"), [0.0, 0.0, 1.0, 1.0, 2.0, 2.0, 3.0, 3.0, 4.0]);
+    assert_eq!(col("a.odd"), [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0]);
+    // b counts by 3 at each whole second, except in the steps that start with a.odd true
+    // (its pause input holds the value at the start of the step).
+    assert_eq!(col("b.counter"), [0.0, 0.0, 3.0, 3.0, 3.0, 3.0, 6.0, 6.0, 6.0]);
+    assert_eq!(col("b.level"), col("b.counter"));
+    let (a, b, shifted) = (col("a.counter"), col("b.counter"), col("b.shifted"));
+    for k in 0..rows.len() - 1 {
+        assert_eq!(shifted[k + 1], b[k + 1] + a[k], "b.offset is a.counter at the start of the step");
+    }
+
+    // Types are checked like units: an Integer output feeds an Integer input only.
+    let bad = text.replace("from = \"a.counter\"\nto = \"b.offset\"", "from = \"a.level\"\nto = \"b.offset\"");
+    std::fs::write(&scene, bad).unwrap();
+    let out = master(&["check", scene.to_str().unwrap()]);
+    assert!(stderr(&out).contains("type mismatch: 'a.level' is Real, 'b.offset' is Integer"), "{}", stderr(&out));
+    let bad = text.replace("\"b.level\"]", "\"b.label\"]");
+    std::fs::write(&scene, bad).unwrap();
+    let out = master(&["check", scene.to_str().unwrap()]);
+    assert!(stderr(&out).contains("has causality Parameter"), "{}", stderr(&out));
+    let bad = text.replace("label = \"second\"", "label = 2");
+    std::fs::write(&scene, bad).unwrap();
+    let out = master(&["check", scene.to_str().unwrap()]);
+    assert!(stderr(&out).contains("parameter 'label' of 'b' is a String; 2 is not one"), "{}", stderr(&out));
+}

@@ -207,6 +207,17 @@ impl Slave {
         let s = unsafe { (self.library.functions.fmi2SetInteger)(self.component, vr.as_ptr(), vr.len(), values.as_ptr()) };
         self.check("fmi2SetInteger", s)
     }
+    pub fn get_boolean(&self, vr: &[u32], out: &mut [bool]) -> Result<fmi2Status, CallError> {
+        assert_eq!(vr.len(), out.len());
+        let mut v = vec![fmi2False; vr.len()];
+        // SAFETY: live instance; both arrays have vr.len() elements.
+        let s = unsafe { (self.library.functions.fmi2GetBoolean)(self.component, vr.as_ptr(), vr.len(), v.as_mut_ptr()) };
+        let status = self.check("fmi2GetBoolean", s)?;
+        for (o, b) in out.iter_mut().zip(&v) {
+            *o = *b != fmi2False;
+        }
+        Ok(status)
+    }
     pub fn set_boolean(&self, vr: &[u32], values: &[bool]) -> Result<fmi2Status, CallError> {
         assert_eq!(vr.len(), values.len());
         let v: Vec<fmi2Boolean> = values.iter().map(|&b| b as fmi2Boolean).collect();
