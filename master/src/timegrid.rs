@@ -46,23 +46,23 @@ pub fn grid(time: &TimeGrid) -> Result<Grid, GridError> {
         return Err(at_stop(format!("time.stop = {stop} must be after time.start = {start}")));
     }
     if !(step > 0.0 && step.is_finite()) {
-        return Err(at_step(format!("time.step = {step:e} must be positive and finite")));
+        return Err(at_step(format!("time.step = {step:?} must be positive and finite")));
     }
     let span = stop - start;
     let count = span / step;
     if count < 1.0 - LANDING {
-        return Err(at_step(format!("time.step = {step:e} is longer than the span time.stop − time.start = {span}: the run would take no step")));
+        return Err(at_step(format!("time.step = {step:?} is longer than the span time.stop − time.start = {span}: the run would take no step")));
     }
     if count > MAX_STEPS as f64 {
         return Err(at_step(format!(
-            "time.step = {step:e} gives {count:.3e} steps over time.stop − time.start = {span}, more than the {MAX_STEPS} a run may take; choose a longer step or a shorter span"
+            "time.step = {step:?} gives {count:.3e} steps over time.stop − time.start = {span}, more than the {MAX_STEPS} a run may take; choose a longer step or a shorter span"
         )));
     }
     let steps = count.round();
     if (count - steps).abs() > LANDING {
         let (below, above) = (count.floor(), count.ceil());
         return Err(at_step(format!(
-            "time.step = {step:e} does not divide time.stop − time.start = {span} ({count:.6} steps): the last step would not end at time.stop = {stop}; use time.step = {:e} ({above} steps) or {:e} ({below} steps)",
+            "time.step = {step:?} does not divide time.stop − time.start = {span} ({count:.6} steps): the last step would not end at time.stop = {stop}; use time.step = {:e} ({above} steps) or {:e} ({below} steps)",
             span / above,
             span / below
         )));

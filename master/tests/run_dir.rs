@@ -141,12 +141,12 @@ fn a_run_directory_holds_one_run_unless_told_to_overwrite() {
     let dir = scratch("one-run");
     let scene = root().join("scenes/windkessel-0d.toml");
     let out_dir = dir.join("run");
-    assert!(run(&scene, &out_dir, &["--set", "time.stop=0.1", "--checkpoint-every", "50"]).status.success());
+    assert!(run(&scene, &out_dir, &["--set", "time.stop=0.1", "--set", "time.step=1e-3", "--checkpoint-every", "50"]).status.success());
     assert!(out_dir.join("series.svg").exists() && out_dir.join("checkpoint").exists());
     let before = read(&out_dir, "summary.json");
 
     // Another run into it is refused, and changes nothing.
-    let out = run(&scene, &out_dir, &["--set", "time.stop=0.2"]);
+    let out = run(&scene, &out_dir, &["--set", "time.stop=0.2", "--set", "time.step=1e-3"]);
     assert_eq!(out.status.code(), Some(1));
     let err = stderr(&out);
     assert!(err.contains("is not empty") && err.contains("--overwrite") && !err.contains("results"), "{err}");

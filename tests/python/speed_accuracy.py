@@ -61,9 +61,13 @@ TUBE = Geometry(
     },
 )
 
+# The aorta scenes' step (1000 per cycle of 60/67 s); the master refuses a stop time that is
+# not a whole number of steps, so windows are counted in steps (279: 0.2499 s, as run before).
+AORTA_STEP = 60.0 / 67.0 / 1000.0
+
 AORTA = Geometry(
     "the thoracic aorta (with support)", "aorta-1d.toml", "aorta.toml",
-    {"coarse (the CI mesh)": (12, 3, 48), "medium": (16, 4, 64), "fine": (20, 5, 80)}, 0.25,
+    {"coarse (the CI mesh)": (12, 3, 48), "medium": (16, 4, 64), "fine": (20, 5, 80)}, 279 * AORTA_STEP,
     ["components.wall.config.probes=[18.7]", f"components.wall.config.probe_angles={RING_ANGLES}",
      'output.variables=["outlet4.pressure", "fluid.port1.flow", "fluid.outlet.flow"' + "".join(f', "wall.probe[{k + 1}].displacement"' for k in range(len(RING_ANGLES))) + "]"],
     {

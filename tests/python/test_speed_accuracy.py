@@ -6,11 +6,11 @@ the other schemes on the finer mesh reach its solution."""
 import dataclasses
 import math
 
-from speed_accuracy import AORTA, SCHEMES, TUBE, main
+from speed_accuracy import AORTA, AORTA_STEP, SCHEMES, TUBE, main
 
 GEOMETRIES = {
     "tube": dataclasses.replace(TUBE, meshes={"coarse": (8, 2, 10), "fine": (12, 3, 20)}),
-    "aorta": dataclasses.replace(AORTA, meshes={"coarse": (8, 2, 32), "fine": (12, 3, 48)}, stop=0.02),
+    "aorta": dataclasses.replace(AORTA, meshes={"coarse": (8, 2, 32), "fine": (12, 3, 48)}, stop=22 * AORTA_STEP),
 }
 
 
