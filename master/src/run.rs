@@ -448,7 +448,7 @@ impl Runner {
                     return Err(Failure::diverged(format!("the interface residual became {total} at {at}{}{}", largest(&self.fields, &residuals), describe(&history))));
                 }
                 if let Some(limit) = &mut self.explicit {
-                    limit.check(&self.fields, &residuals).map_err(|m| Failure::diverged(format!("at step {k} (t = {t}): {m}")))?;
+                    limit.check(&self.fields, &x, &residuals).map_err(|m| Failure::diverged(format!("at step {k} (t = {t}): {m}")))?;
                 }
                 if !implicit || converged {
                     converged_all = converged;

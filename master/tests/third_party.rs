@@ -11,11 +11,16 @@ use common::*;
 /// Compile `third_party/<name>.c` with the system C compiler and package it with
 /// `third_party/<name>.xml` as `<dir>/<name>.fmu`.
 fn c_fmu(name: &str, dir: &Path) -> PathBuf {
+    c_fmu_as(name, dir, name, &[])
+}
+
+/// The same, with extra compiler flags, as `<dir>/<fmu_name>.fmu`.
+fn c_fmu_as(name: &str, dir: &Path, fmu_name: &str, flags: &[&str]) -> PathBuf {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/third_party");
-    let so = dir.join(format!("{name}.so"));
-    let out = Command::new("cc").args(["-shared", "-fPIC", "-O2", "-Wall", "-Werror", "-fvisibility=hidden"]).arg(src.join(format!("{name}.c"))).arg("-o").arg(&so).output().expect("a C compiler (cc)");
+    let so = dir.join(format!("{fmu_name}.so"));
+    let out = Command::new("cc").args(["-shared", "-fPIC", "-O2", "-Wall", "-Werror", "-fvisibility=hidden"]).args(flags).arg(src.join(format!("{name}.c"))).arg("-o").arg(&so).output().expect("a C compiler (cc)");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let fmu = dir.join(format!("{name}.fmu"));
+    let fmu = dir.join(format!("{fmu_name}.fmu"));
     let mut z = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
     let options = zip::write::SimpleFileOptions::default();
     z.start_file("modelDescription.xml", options).unwrap();
@@ -146,4 +151,36 @@ variables = ["a.counter", "a.odd", "b.counter", "b.shifted", "b.level"]
     std::fs::write(&scene, bad).unwrap();
     let out = master(&["check", scene.to_str().unwrap()]);
     assert!(stderr(&out).contains("parameter 'label' of 'b' is a String; 2 is not one"), "{}", stderr(&out));
+}
+
+/// A pythonfmu FMU's binary uses the Python runtime without linking libpython, and failed to
+/// load with "undefined symbol: _Py_NoneStruct". The importer loads libpython (RTLD_GLOBAL)
+/// and tries again; where none can be loaded, the error says why and how to fix it (issue
+/// 18, point 13). The Stair built with a reference to `_Py_NoneStruct` stands in for one.
+#[test]
+fn an_fmu_that_needs_libpython_gets_it_or_says_how() {
+    let dir = scratch("third-party-python");
+    let fmu = c_fmu_as("stair", &dir, "stair-py", &["-DNEEDS_PYTHON"]);
+    let info = |libpython: &str| Command::new(env!("CARGO_BIN_EXE_master")).arg("info").arg(&fmu).env("FSI_LIBPYTHON", libpython).output().unwrap();
+    let out = info("libpython-that-is-not-there.so");
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(err.contains("undefined symbol: _Py_NoneStruct") && err.contains("as FMUs built with pythonfmu do"), "{err}");
+    assert!(err.contains("libpython-that-is-not-there.so") && err.contains("Set FSI_LIBPYTHON to the libpython") && err.contains("LD_PRELOAD"), "{err}");
+
+    // With the libpython of this machine's python3, it loads.
+    let found = Command::new("python3")
+        .args(["-c", "import sysconfig, os; print(os.path.join(sysconfig.get_config_var('LIBDIR'), sysconfig.get_config_var('INSTSONAME')))"])
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .filter(|p| Path::new(p).is_file());
+    match found {
+        Some(libpython) => {
+            let out = info(&libpython);
+            assert!(out.status.success(), "{}", stderr(&out));
+            assert!(String::from_utf8_lossy(&out.stdout).contains("counter"));
+        }
+        None => eprintln!("no shared libpython on this machine: the loading half is not tested"),
+    }
 }

@@ -100,20 +100,18 @@ fn iqn_ils_needs_fewer_iterations_than_aitken_and_explicit_coupling_diverges() {
 
     let dir = scratch("tube-3d-explicit");
     let out = run(&scene("tube-3d"), &dir, &["--set", "time.stop=0.003", "--set", "coupling.scheme=explicit"]);
-    // The oscillation grows by orders of magnitude per step: either the master sees the
-    // residual blow up (diverged, exit code 3) or the fluid's velocity solve fails first on
-    // the exploding field (measured: at step 6, BiCGSTAB's residual 1e13; error). Both stop
-    // the run with a message and the steps before on disk.
-    assert!(!out.status.success(), "explicit coupling should fail");
+    // The oscillation grows by orders of magnitude per step (without the limit: wall velocity
+    // residual 79, 3.6e3, 2.1e5, ... 9.4e16 until BiCGSTAB fails at step 7). The first step
+    // starts at rest (relative residual 1 by construction, passed); the second leaves 1.018
+    // against coupling.explicit_max_residual = 1e-3, and the run ends there as diverged with
+    // the growth in the message and the steps before on disk.
+    assert_eq!(out.status.code(), Some(3), "explicit coupling should diverge: {}", stderr(&out));
     let s = summary(&dir);
     let message = s["message"].as_str().unwrap();
-    match s["status"].as_str().unwrap() {
-        "diverged" => assert!(message.contains("residual"), "{message}"),
-        "error" => assert!(message.contains("3D fluid") && message.contains("did not converge"), "{message}"),
-        other => panic!("explicit coupling ended as {other}: {message}"),
-    }
-    // The steps before the failure are on disk.
+    assert_eq!(s["status"], "diverged");
+    assert!(message.starts_with("at step 1 (t = 0.0001): explicit coupling left a relative residual of 1.018e0 on field 'wall.wall.velocity'"), "{message}");
+    assert!(message.contains("absolute: 7.885e1 -> 3.587e3, 4.549e1 times in 1 step."), "{message}");
     let (_, rows) = csv(&dir.join("series.csv"));
-    assert!(rows.len() >= 5, "{} rows", rows.len());
+    assert_eq!(rows.len(), 2, "the initial row and the accepted first step");
     eprintln!("tube-3d, explicit: {message}");
 }

@@ -114,14 +114,25 @@ impl Library {
             return Err(open_error("no such file".into()));
         }
         let c_path = CString::new(path.as_os_str().as_encoded_bytes()).map_err(|_| open_error("path contains a NUL byte".into()))?;
-        // SAFETY: c_path is a valid NUL-terminated string.
-        let handle = unsafe { libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
-        if handle.is_null() {
-            // SAFETY: dlerror returns NULL or a valid C string describing the last failure.
-            let e = unsafe { libc::dlerror() };
-            let reason = if e.is_null() { "dlopen failed".to_string() } else { unsafe { CStr::from_ptr(e) }.to_string_lossy().into_owned() };
-            return Err(open_error(reason));
-        }
+        let open = || {
+            // SAFETY: c_path is a valid NUL-terminated string.
+            let handle = unsafe { libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
+            if handle.is_null() {
+                // SAFETY: dlerror returns NULL or a valid C string describing the last failure.
+                let e = unsafe { libc::dlerror() };
+                return Err(if e.is_null() { "dlopen failed".to_string() } else { unsafe { CStr::from_ptr(e) }.to_string_lossy().into_owned() });
+            }
+            Ok(handle)
+        };
+        let handle = match open() {
+            Ok(h) => h,
+            // An FMU that embeds Python: give it the runtime and try once more.
+            Err(reason) if super::python::needs_python(&reason) => match super::python::load_runtime() {
+                Ok(libpython) => open().map_err(|again| open_error(format!("{again} (even with {libpython} loaded, which the binary's Python symbols need)")))?,
+                Err(tried) => return Err(open_error(format!("{reason}: {}", super::python::hint(&tried)))),
+            },
+            Err(reason) => return Err(open_error(reason)),
+        };
         // SAFETY: handle is live.
         match unsafe { Functions::bind(handle, path) } {
             Ok(functions) => Ok(Library { handle, path: path.to_path_buf(), functions }),

@@ -3,6 +3,7 @@
 //! this project did not build: the logger formats printf-style messages through a C shim.
 
 mod library;
+pub mod python;
 mod slave;
 
 use std::fs;
