@@ -50,7 +50,8 @@ pub struct Port {
     pub name: String,
     pub vrs: Vec<u32>,
     pub unit: Option<String>,
-    /// Real, Integer (Enumeration included) or Boolean: every element has this type.
+    /// Real, Integer (Enumeration included) or Boolean: every element has this type; a
+    /// series.csv column may also be String.
     pub kind: BaseType,
 }
 
@@ -163,7 +164,8 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
     let component_names = || components.iter().map(|c| c.name.clone()).collect::<Vec<_>>().join(", ");
     let indices: Vec<HashMap<&str, usize>> = components.iter().map(|c| c.fmu.model_description.name_index()).collect();
 
-    let port = |text: &Spanned<String>, want: Causality| -> Result<Port, SceneError> {
+    // `column`: a series.csv column, which may also be a String (written as text).
+    let port = |text: &Spanned<String>, want: Causality, column: bool| -> Result<Port, SceneError> {
         let span = text.span();
         let (cname, vname) = text
             .get_ref()
@@ -184,14 +186,14 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
                 return Err(err(&span, format!("'{}' has causality {:?}, but {:?} is needed here ({:?} variables of '{cname}': {})", v.name, v.causality(), want, want, names(&of_kind))));
             }
         }
-        let kind = port_kind(text.get_ref(), &vars).map_err(|m| err(&span, m))?;
+        let kind = port_kind(text.get_ref(), &vars, column).map_err(|m| err(&span, m))?;
         Ok(Port { component: ci, name: text.get_ref().clone(), vrs: vars.iter().map(|v| v.value_reference).collect(), unit: vars[0].unit().map(String::from), kind })
     };
 
     let mut links: Vec<Link> = Vec::new();
     for c in &scene.connections {
-        let from = port(&c.from, Causality::Output)?;
-        let to = port(&c.to, Causality::Input)?;
+        let from = port(&c.from, Causality::Output, false)?;
+        let to = port(&c.to, Causality::Input, false)?;
         if from.kind != to.kind {
             return Err(err(&c.to.span(), format!("type mismatch: '{}' is {:?}, '{}' is {:?}; a connection joins variables of one type", from.name, from.kind, to.name, to.kind)));
         }
@@ -238,7 +240,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
 
     let mut outputs = Vec::new();
     for o in &scene.output.variables {
-        outputs.push(port(o, Causality::Output)?);
+        outputs.push(port(o, Causality::Output, true)?);
     }
     if scene.output.every == 0 {
         return Err(SceneError { file: loaded.path.clone(), line: None, message: "output.every must be at least 1".into() });
@@ -247,18 +249,16 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
 }
 
 /// The one type of a port's variables: Real, Integer or Boolean, which the master moves as
-/// numbers; a String has no number (a String parameter is set in `parameters`).
-fn port_kind(name: &str, vars: &[&ScalarVariable]) -> Result<BaseType, String> {
+/// numbers; a String has no number, so it is only a series.csv column (`column`), as text.
+fn port_kind(name: &str, vars: &[&ScalarVariable], column: bool) -> Result<BaseType, String> {
     let kind = vars[0].base_type();
     if let Some(v) = vars.iter().find(|v| v.base_type() != kind) {
         return Err(format!("'{name}' mixes types: '{}' is {:?}, '{}' is {:?}", vars[0].name, kind, v.name, v.base_type()));
     }
     match kind {
         Some(k @ (BaseType::Real | BaseType::Integer | BaseType::Boolean)) => Ok(k),
-        _ => Err(format!(
-            "'{}' is a String variable; connections and series.csv columns are Real, Integer or Boolean (a String parameter is set in the component's parameters)",
-            vars[0].name
-        )),
+        Some(BaseType::String) if column => Ok(BaseType::String),
+        _ => Err(format!("'{}' is a String variable; connections join Real, Integer or Boolean variables (a String output can be a column of series.csv)", vars[0].name)),
     }
 }
 

@@ -135,9 +135,9 @@ fn open(runner: &mut Runner, opts: &Options, identity: &Identity, summary: &mut 
     }
     summary.residual_max = runner.residual_max();
     let mut series = CsvFile::create(&series_path, &runner.output_header()).map_err(|e| io_failure(&series_path, e))?;
-    let mut row = Vec::new();
-    runner.output_row(0, runner.time_of_step(0), &mut row)?;
-    series.row(row.iter().copied()).map_err(|e| io_failure(&series_path, e))?;
+    let mut line = String::new();
+    runner.output_line(0, runner.time_of_step(0), &mut line)?;
+    series.line(&line).map_err(|e| io_failure(&series_path, e))?;
     let coupling = CsvFile::create(&coupling_path, &runner.coupling_header()).map_err(|e| io_failure(&coupling_path, e))?;
     Ok(Files { series, coupling, first_step: 0 })
 }
@@ -149,7 +149,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
     let bar = if opts.progress { indicatif::ProgressBar::new(runner.steps) } else { indicatif::ProgressBar::hidden() };
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps, {elapsed} (eta {eta}) {msg}").expect("valid template"));
     bar.set_position(first_step);
-    let mut row = Vec::new();
+    let mut row = String::new();
     let mut outcome = Ok(());
     let mut last_flush = Instant::now();
     for k in first_step..runner.steps {
@@ -174,11 +174,11 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
             break;
         }
         if (k + 1) % every == 0 || k + 1 == runner.steps {
-            if let Err(f) = runner.output_row(k, t, &mut row) {
+            if let Err(f) = runner.output_line(k, t, &mut row) {
                 outcome = Err(f);
                 break;
             }
-            if let Err(e) = series.row(row.iter().copied()) {
+            if let Err(e) = series.line(&row) {
                 outcome = Err(io_failure(series.path(), e));
                 break;
             }

@@ -13,6 +13,7 @@ mod plot;
 mod run;
 mod rundir;
 mod scene;
+mod series;
 mod stop;
 mod timegrid;
 mod values;

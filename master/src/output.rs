@@ -65,6 +65,11 @@ impl CsvFile {
         self.pending.len()
     }
 
+    /// One row as written already (its cells joined by commas).
+    pub fn line(&mut self, line: &str) -> std::io::Result<()> {
+        self.write_line(line)
+    }
+
     /// One row of numbers, each written so that it reads back to the same bits.
     pub fn row(&mut self, values: impl IntoIterator<Item = f64>) -> std::io::Result<()> {
         let line: Vec<String> = values.into_iter().map(|v| format!("{v:?}")).collect();

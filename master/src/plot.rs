@@ -5,18 +5,23 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-/// A CSV of numbers: its header and columns.
+/// A series.csv: its header and its columns of numbers; a column of text (a String output)
+/// is left out, as there is nothing to draw of it.
 fn read(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let mut lines = text.lines();
-    let header: Vec<String> = lines.next().ok_or_else(|| format!("{} is empty", path.display()))?.split(',').map(String::from).collect();
-    let mut columns = vec![Vec::new(); header.len()];
+    let header: Vec<String> = crate::series::split(lines.next().ok_or_else(|| format!("{} is empty", path.display()))?);
+    let mut columns: Vec<Option<Vec<f64>>> = vec![Some(Vec::new()); header.len()];
     for (k, line) in lines.enumerate() {
-        for (c, cell) in line.split(',').enumerate().take(header.len()) {
-            let v: f64 = cell.parse().map_err(|_| format!("{}: line {}: '{cell}' is not a number", path.display(), k + 2))?;
-            columns[c].push(v);
+        for (c, cell) in crate::series::split(line).iter().enumerate().take(header.len()) {
+            match (cell.parse::<f64>(), c) {
+                (Ok(v), _) => columns[c].iter_mut().for_each(|col| col.push(v)),
+                (Err(_), 0) => return Err(format!("{}: line {}: the time '{cell}' is not a number", path.display(), k + 2)),
+                (Err(_), _) => columns[c] = None,
+            }
         }
     }
+    let (header, columns) = header.into_iter().zip(columns).filter_map(|(h, c)| c.map(|c| (h, c))).unzip();
     Ok((header, columns))
 }
 
@@ -66,6 +71,11 @@ mod tests {
         plot_series(&dir, &dir.join("series.svg")).unwrap();
         let svg = std::fs::read_to_string(dir.join("series.svg")).unwrap();
         assert!(svg.contains("a.x") && svg.contains("b.y") && svg.contains("<polyline"), "{svg:.300}");
+        // A String output's column, quoted text, is left out.
+        std::fs::write(dir.join("series.csv"), "time,a.x,a.s\n0.0,1.0,\"x, y\"\n0.5,2.0,\"z\"\n").unwrap();
+        plot_series(&dir, &dir.join("text.svg")).unwrap();
+        let svg = std::fs::read_to_string(dir.join("text.svg")).unwrap();
+        assert!(svg.contains("a.x") && !svg.contains("a.s"), "{svg:.300}");
         std::fs::write(dir.join("series.csv"), "time\n0.0\n").unwrap();
         assert!(plot_series(&dir, &dir.join("x.svg")).unwrap_err().contains("no output columns"));
     }

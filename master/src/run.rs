@@ -31,7 +31,7 @@ impl Failure {
     pub(crate) fn error(message: String) -> Self {
         Failure { status: Status::Error, message }
     }
-    fn diverged(message: String) -> Self {
+    pub(crate) fn diverged(message: String) -> Self {
         Failure { status: Status::Diverged, message }
     }
 }
@@ -77,12 +77,13 @@ pub(crate) struct At {
     pub step: u64,
     pub t: f64,
     pub iteration: usize,
+    /// Before the first step: instantiation, parameters, initialization mode.
+    pub init: bool,
 }
 
 impl std::fmt::Display for At {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        // Step 0 without an iteration is the initialization (and the row of its outputs).
-        if self.step == 0 && self.iteration == 0 {
+        if self.init {
             return write!(f, "initialization (t = {})", self.t);
         }
         write!(f, "step {} (t = {}), iteration {}", self.step, self.t, self.iteration)
@@ -94,7 +95,7 @@ pub(crate) fn call_failed(c: &str, at: At, e: CallError) -> Failure {
 }
 
 impl Component {
-    fn timed<T>(&mut self, f: impl FnOnce(&mut Slave) -> Result<T, CallError>) -> Result<T, CallError> {
+    pub(crate) fn timed<T>(&mut self, f: impl FnOnce(&mut Slave) -> Result<T, CallError>) -> Result<T, CallError> {
         let start = Instant::now();
         let r = f(&mut self.slave);
         self.time += start.elapsed();
@@ -113,7 +114,9 @@ impl Component {
 pub(crate) struct Runner {
     pub components: Vec<Component>,
     pub links: Vec<LinkState>,
-    outputs: Vec<crate::bind::Port>,
+    pub(crate) outputs: Vec<crate::bind::Port>,
+    /// The numbers of one series.csv row, kept allocated between steps.
+    pub(crate) row: Vec<f64>,
     pre: Vec<usize>,
     group: Vec<usize>,
     post: Vec<usize>,
@@ -217,7 +220,7 @@ impl Runner {
         for bc in &bound.components {
             let slave = bc.fmu.instantiate(&bc.name, false, false).map_err(|e| Failure::error(format!("component '{}': {e}", bc.name)))?;
             let mut comp = Component { name: bc.name.clone(), slave, can_interpolate: bc.can_interpolate_inputs(), time: Duration::ZERO, saved: None, checkpoint: None };
-            let at = At { step: 0, t: start, iteration: 0 };
+            let at = At { step: 0, t: start, iteration: 0, init: true };
             comp.timed(|s| {
                 s.setup_experiment(start, Some(stop))?;
                 s.enter_initialization_mode()?;
@@ -247,6 +250,7 @@ impl Runner {
             components,
             links,
             outputs: bound.outputs,
+            row: Vec::new(),
             pre,
             group,
             post,
@@ -272,7 +276,7 @@ impl Runner {
     fn initialize(&mut self) -> Result<(), Failure> {
         let order: Vec<usize> = self.pre.iter().chain(&self.group).chain(&self.post).copied().collect();
         let mut ready = vec![false; self.components.len()];
-        let at = At { step: 0, t: self.start, iteration: 0 };
+        let at = At { step: 0, t: self.start, iteration: 0, init: true };
         for &c in &order {
             for l in self.links.iter().filter(|l| l.link.to.component == c && ready[l.link.from.component]) {
                 let comp = &mut self.components[c];
@@ -401,7 +405,7 @@ impl Runner {
     /// Advance one step; returns the iterations used and the final residuals.
     pub fn step(&mut self, k: u64) -> Result<(usize, Vec<FieldResidual>, bool), Failure> {
         let t = self.start + k as f64 * self.h;
-        let mut at = At { step: k, t, iteration: 1 };
+        let mut at = At { step: k, t, iteration: 1, init: false };
         for i in 0..self.pre.len() {
             self.step_component(self.pre[i], at)?;
         }
@@ -503,18 +507,6 @@ impl Runner {
         Ok((iterations, residuals, converged_all))
     }
 
-    pub fn output_header(&self) -> Vec<String> {
-        let mut h = vec!["time".to_string()];
-        for p in &self.outputs {
-            if p.vrs.len() == 1 {
-                h.push(p.name.clone());
-            } else {
-                h.extend((1..=p.vrs.len()).map(|i| format!("{}[{i}]", p.name)));
-            }
-        }
-        h
-    }
-
     /// The interface fields, each with no residual yet.
     pub fn residual_max(&self) -> Vec<FieldMax> {
         self.fields.iter().map(|f| FieldMax::new(&f.name)).collect()
@@ -527,25 +519,6 @@ impl Runner {
             h.push(format!("{}.residual_rel", f.name));
         }
         h
-    }
-
-    /// The output columns after `step` steps (at time t).
-    pub fn output_row(&mut self, step: u64, t: f64, row: &mut Vec<f64>) -> Result<(), Failure> {
-        row.clear();
-        row.push(t);
-        let at = At { step, t, iteration: 0 };
-        for p in &self.outputs {
-            let comp = &mut self.components[p.component];
-            // Read straight into the row, which keeps its capacity from step to step.
-            let start = row.len();
-            row.resize(start + p.vrs.len(), 0.0);
-            let cells = &mut row[start..];
-            comp.timed(|s| values::get(s, p.kind, &p.vrs, cells)).map_err(|e| call_failed(&comp.name, at, e))?;
-            if let Some(k) = cells.iter().position(|v| !v.is_finite()) {
-                return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} after step {} (t = {t})", p.name, k + 1, comp.name, cells[k], at.step)));
-            }
-        }
-        Ok(())
     }
 
     pub fn time_of_step(&self, k: u64) -> f64 {

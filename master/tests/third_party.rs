@@ -138,11 +138,29 @@ variables = ["a.counter", "a.odd", "b.counter", "b.shifted", "b.level"]
         assert_eq!(shifted[k + 1], b[k + 1] + a[k], "b.offset is a.counter at the start of the step");
     }
 
+    // A String output is a column of quoted text (RFC 4180), commas and quotes kept.
+    let with_text = text.replace("\"b.level\"]", "\"b.level\", \"a.parity\"]");
+    std::fs::write(&scene, &with_text).unwrap();
+    let out = run(&scene, &dir.join("text"), &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let series = std::fs::read_to_string(dir.join("text/series.csv")).unwrap();
+    let lines: Vec<&str> = series.lines().collect();
+    assert!(lines[0].ends_with(",b.level,a.parity"), "{}", lines[0]);
+    assert_eq!(lines[1], r#"0.0,0.0,0.0,0.0,0.0,0.0,"even, ""so far""""#);
+    assert_eq!(lines[3], r#"1.0,1.0,1.0,3.0,3.0,3.0,"odd""#);
+    assert!(dir.join("text/series.svg").exists(), "the numeric columns are drawn");
+    let out = master(&["check", scene.to_str().unwrap()]);
+    assert!(out.status.success());
+
     // Types are checked like units: an Integer output feeds an Integer input only.
     let bad = text.replace("from = \"a.counter\"\nto = \"b.offset\"", "from = \"a.level\"\nto = \"b.offset\"");
     std::fs::write(&scene, bad).unwrap();
     let out = master(&["check", scene.to_str().unwrap()]);
     assert!(stderr(&out).contains("type mismatch: 'a.level' is Real, 'b.offset' is Integer"), "{}", stderr(&out));
+    let bad = text.replace("from = \"a.odd\"\nto = \"b.pause\"", "from = \"a.parity\"\nto = \"b.pause\"");
+    std::fs::write(&scene, bad).unwrap();
+    let out = master(&["check", scene.to_str().unwrap()]);
+    assert!(stderr(&out).contains("'parity' is a String variable; connections join Real, Integer or Boolean variables"), "{}", stderr(&out));
     let bad = text.replace("\"b.level\"]", "\"b.label\"]");
     std::fs::write(&scene, bad).unwrap();
     let out = master(&["check", scene.to_str().unwrap()]);

@@ -225,6 +225,24 @@ impl Slave {
         let s = unsafe { (self.library.functions.fmi2SetBoolean)(self.component, vr.as_ptr(), vr.len(), v.as_ptr()) };
         self.check("fmi2SetBoolean", s)
     }
+    /// String values, copied out (the FMU's strings are valid only until its next call).
+    pub fn get_string(&self, vr: &[u32]) -> Result<Vec<String>, CallError> {
+        let mut ptrs: Vec<fmi2String> = vec![std::ptr::null(); vr.len()];
+        // SAFETY: live instance; both arrays have vr.len() elements.
+        let s = unsafe { (self.library.functions.fmi2GetString)(self.component, vr.as_ptr(), vr.len(), ptrs.as_mut_ptr()) };
+        self.check("fmi2GetString", s)?;
+        Ok(ptrs
+            .iter()
+            .map(|&p| {
+                if p.is_null() {
+                    String::new()
+                } else {
+                    // SAFETY: the FMU returned NUL-terminated strings, valid until its next call (now).
+                    unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+                }
+            })
+            .collect())
+    }
     pub fn set_string(&self, vr: &[u32], values: &[&str]) -> Result<fmi2Status, CallError> {
         assert_eq!(vr.len(), values.len());
         let owned: Vec<CString> = values.iter().map(|s| CString::new(s.replace('\0', " ")).expect("NULs replaced")).collect();
