@@ -153,22 +153,17 @@ variables = ["a.counter", "a.odd", "b.counter", "b.shifted", "b.level"]
     assert!(out.status.success());
 
     // Types are checked like units: an Integer output feeds an Integer input only.
-    let bad = text.replace("from = \"a.counter\"\nto = \"b.offset\"", "from = \"a.level\"\nto = \"b.offset\"");
-    std::fs::write(&scene, bad).unwrap();
-    let out = master(&["check", scene.to_str().unwrap()]);
-    assert!(stderr(&out).contains("type mismatch: 'a.level' is Real, 'b.offset' is Integer"), "{}", stderr(&out));
-    let bad = text.replace("from = \"a.odd\"\nto = \"b.pause\"", "from = \"a.parity\"\nto = \"b.pause\"");
-    std::fs::write(&scene, bad).unwrap();
-    let out = master(&["check", scene.to_str().unwrap()]);
-    assert!(stderr(&out).contains("'parity' is a String variable; connections join Real, Integer or Boolean variables"), "{}", stderr(&out));
-    let bad = text.replace("\"b.level\"]", "\"b.label\"]");
-    std::fs::write(&scene, bad).unwrap();
-    let out = master(&["check", scene.to_str().unwrap()]);
-    assert!(stderr(&out).contains("has causality Parameter"), "{}", stderr(&out));
-    let bad = text.replace("label = \"second\"", "label = 2");
-    std::fs::write(&scene, bad).unwrap();
-    let out = master(&["check", scene.to_str().unwrap()]);
-    assert!(stderr(&out).contains("parameter 'label' of 'b' is a String; 2 is not one"), "{}", stderr(&out));
+    let cases = [
+        (("from = \"a.counter\"\nto = \"b.offset\"", "from = \"a.level\"\nto = \"b.offset\""), "type mismatch: 'a.level' is Real, 'b.offset' is Integer"),
+        (("from = \"a.odd\"\nto = \"b.pause\"", "from = \"a.parity\"\nto = \"b.pause\""), "'parity' is a String variable; connections join Real, Integer or Boolean variables"),
+        (("\"b.level\"]", "\"b.label\"]"), "has causality Parameter"),
+        (("label = \"second\"", "label = 2"), "parameter 'label' of 'b' is a String; 2 is not one"),
+    ];
+    for ((from, to), expected) in cases {
+        std::fs::write(&scene, text.replace(from, to)).unwrap();
+        let out = master(&["check", scene.to_str().unwrap()]);
+        assert!(stderr(&out).contains(expected), "{}", stderr(&out));
+    }
 }
 
 /// A pythonfmu FMU's binary uses the Python runtime without linking libpython, and failed to
