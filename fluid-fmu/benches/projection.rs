@@ -6,7 +6,7 @@
 //! exponent (log–log fit of step time against nodes). The pressure solve is compared with
 //! the time its memory traffic would take at the machine's bandwidth.
 //!
-//! Run: cargo bench -p fluid-fmu --bench projection [-- --quick]
+//! Run: cargo bench -p fluid-fmu --bench projection [-- --quick | --levels 11,14]
 
 mod common;
 
@@ -130,7 +130,16 @@ fn main() {
     println!("The tube refined as (around, rings, along) = (4r, r, 10r); Δt = 1e-4; times per step, mean of 5 steps after the first.\n");
     println!("| r | nodes | set-up and first step (s) | step (s) | velocity assembly (s) | velocity solve (s) | pressure solve (s) | repeated step (s) | BiCGSTAB iterations | CG iterations | CG iterations, repeated | pressure solve at bandwidth (s) | kernel memory (MB) | peak RSS (MB) | allocations per step |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    let levels: &[usize] = if quick { &[3, 5] } else { &[5, 7, 9, 11, 14, 17] };
+    let args: Vec<String> = std::env::args().collect();
+    let chosen: Option<Vec<usize>> = args.iter().position(|a| a == "--levels").map(|k| {
+        let list = args.get(k + 1).map(String::as_str).unwrap_or("");
+        list.split(',').map(|r| r.trim().parse().unwrap_or_else(|_| panic!("--levels takes refinements such as 11,14, got {list:?}"))).collect()
+    });
+    let levels: &[usize] = match &chosen {
+        Some(levels) => levels,
+        None if quick => &[3, 5],
+        None => &[5, 7, 9, 11, 14, 17],
+    };
     let mut points = Vec::new();
     let mut repeated = Vec::new();
     let rows: Vec<(usize, Row)> = levels.iter().map(|&r| (r, projection(r, 5, bw))).collect();

@@ -17,7 +17,9 @@
 //! complexity Σ nnz(A_l)/nnz(A_0) is 1.3–1.6 on 3D Poisson (7-point or P1), 1.9 on a grid
 //! stretched 10× in one direction. One application costs three passes over each A_l (forward
 //! sweep, residual, backward sweep) and one over each P_l and R_l, so a few fine-grid
-//! matrix–vector products; it allocates nothing. Under CG the iteration count stays flat under
+//! matrix–vector products; it allocates nothing. The cycle reads its matrices in single
+//! precision with 32-bit indices (8 bytes per entry, half of double precision and `usize`)
+//! and computes in double: a preconditioner needs no more, and CG's own products stay exact. Under CG the iteration count stays flat under
 //! refinement (7 at 10³…40³ for a smooth right-hand side; 10–12 at 20³…64³ for a rough one).
 //!
 //! Use with faer's `conjugate_gradient` (`&Amg` is its `precond`), but with
@@ -178,8 +180,46 @@ impl Csr {
         out
     }
 
+}
+
+/// A level's matrix as the cycle reads it: single-precision values and 32-bit columns, half
+/// the bytes of `Csr` per entry (the cycle is memory-bound). The cycle computes in double
+/// precision on the rounded matrices; Rᵀ = P and the symmetry of A survive rounding, so the
+/// V-cycle is still a symmetric positive definite operator, of a hierarchy within 6e-8 of the
+/// exact one.
+#[derive(Debug)]
+struct CycleMatrix {
+    row_ptr: Vec<u32>,
+    col_idx: Vec<u32>,
+    val: Vec<f32>,
+}
+
+impl CycleMatrix {
+    fn new(a: &Csr) -> Result<CycleMatrix, String> {
+        if a.nnz() > u32::MAX as usize || a.ncols > u32::MAX as usize {
+            return Err(format!("AMG: a level of {} rows, {} columns and {} entries exceeds 32-bit indices", a.nrows(), a.ncols, a.nnz()));
+        }
+        let val: Vec<f32> = a.val.iter().map(|&v| v as f32).collect();
+        // Overflow to infinity, or underflow below the normal range, would change the matrix.
+        let lost = |(&v, &exact): (&f32, &f64)| !v.is_finite() || (exact != 0.0 && v.abs() < f32::MIN_POSITIVE);
+        if let Some(k) = val.iter().zip(&a.val).position(lost) {
+            let row = a.row_ptr.partition_point(|&p| p <= k) - 1;
+            return Err(format!("AMG: matrix entry ({row}, {}) = {:e} is outside single precision's range", a.col_idx[k], a.val[k]));
+        }
+        Ok(CycleMatrix { row_ptr: a.row_ptr.iter().map(|&p| p as u32).collect(), col_idx: a.col_idx.iter().map(|&j| j as u32).collect(), val })
+    }
+
+    fn nrows(&self) -> usize {
+        self.row_ptr.len() - 1
+    }
+
+    fn nnz(&self) -> usize {
+        self.val.len()
+    }
+
     fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
-        self.entries(i).map(|k| self.val[k] * x[self.col_idx[k]]).sum()
+        let (start, end) = (self.row_ptr[i] as usize, self.row_ptr[i + 1] as usize);
+        self.col_idx[start..end].iter().zip(&self.val[start..end]).map(|(&j, &v)| v as f64 * x[j as usize]).sum()
     }
 
     /// y = self · x, or y += self · x when `accumulate`.
@@ -192,7 +232,7 @@ impl Csr {
 }
 
 /// One Gauss–Seidel sweep, x_i += (b_i − (A x)_i) / a_ii, in increasing or decreasing order.
-fn gauss_seidel(a: &Csr, inv_diag: &[f64], b: &[f64], x: &mut [f64], forward: bool) {
+fn gauss_seidel(a: &CycleMatrix, inv_diag: &[f64], b: &[f64], x: &mut [f64], forward: bool) {
     let mut relax = |i: usize| x[i] += (b[i] - a.row_dot(i, x)) * inv_diag[i];
     if forward {
         (0..a.nrows()).for_each(&mut relax);
@@ -322,10 +362,10 @@ fn jacobi_spectral_radius(d: &[f64], row_dot: impl Fn(usize, &[f64]) -> f64) -> 
 
 /// A level above the coarsest: its operator, smoother and transfers to the next level.
 struct Level {
-    a: Csr,
+    a: CycleMatrix,
     inv_diag: Vec<f64>,
-    prolongation: Csr,
-    restriction: Csr,
+    prolongation: CycleMatrix,
+    restriction: CycleMatrix,
 }
 
 enum CoarseSolver {
@@ -363,7 +403,7 @@ struct Work {
 /// The SA-AMG hierarchy; `apply` performs one V-cycle.
 pub struct Amg {
     levels: Vec<Level>,
-    coarsest: Csr,
+    coarsest: CycleMatrix,
     coarse_solver: CoarseSolver,
     sweeps: usize,
     work: Mutex<Vec<Work>>,
@@ -392,13 +432,14 @@ impl Amg {
             let coarse = restriction.multiply(&a.multiply(&prolongation));
             let coarse_diag = coarse.positive_diagonal(levels.len() + 1)?;
             let inv_diag = diag.iter().map(|d| 1.0 / d).collect();
-            levels.push(Level { a: std::mem::replace(&mut a, coarse), inv_diag, prolongation, restriction });
+            let fine = std::mem::replace(&mut a, coarse);
+            levels.push(Level { a: CycleMatrix::new(&fine)?, inv_diag, prolongation: CycleMatrix::new(&prolongation)?, restriction: CycleMatrix::new(&restriction)? });
             diag = coarse_diag;
         }
         let coarse_solver = CoarseSolver::new(&a, &diag, params.coarse_size.max(DENSE_LIMIT))?;
         let sizes = levels.iter().map(|l| l.a.nrows()).chain([a.nrows()]);
         let work = sizes.map(|m| Work { x: vec![0.0; m], b: vec![0.0; m], residual: vec![0.0; m] }).collect();
-        Ok(Amg { levels, coarsest: a, coarse_solver, sweeps: params.smoothing_sweeps, work: Mutex::new(work) })
+        Ok(Amg { levels, coarsest: CycleMatrix::new(&a)?, coarse_solver, sweeps: params.smoothing_sweeps, work: Mutex::new(work) })
     }
 
     /// One V-cycle, z ≈ A⁻¹ r, from z = 0: a symmetric positive definite operator. Panics if

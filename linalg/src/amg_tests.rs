@@ -228,4 +228,10 @@ fn bad_input_is_an_error() {
     let message = Amg::new(matrix(10, 10, &neumann).as_ref(), &AmgParams::default()).err();
     eprintln!("singular matrix: {message:?}");
     assert!(message.is_some());
+    // The cycle stores single precision: an entry beyond its range is named, not rounded away.
+    for tiny in [1e40, 1e-40] {
+        let message = Amg::new(matrix(2, 2, &[(0, 0, 2.0 * tiny), (0, 1, -tiny), (1, 0, -tiny), (1, 1, 2.0 * tiny)]).as_ref(), &AmgParams::default()).err();
+        eprintln!("entries of size {tiny:e}: {message:?}");
+        assert!(message.is_some_and(|m| m.contains("single precision") && m.contains("(0, 0)")));
+    }
 }

@@ -136,15 +136,13 @@ pub struct Projection {
     pressure_given: Vec<f64>,
     /// Σ_K τ_K V_K/4 per node: the weights of the projected pressure gradient.
     projection_weight: Vec<f64>,
-    pressure_scratch: std::cell::RefCell<(Vec<f64>, Vec<Point>)>,
+    pressure_scratch: std::cell::RefCell<Vec<f64>>,
     pressure_work: linalg::krylov::PcgWork,
     pressure_tolerance: Tolerance,
     /// The absolute residual at which the last fresh step's pressure solve stopped.
     pressure_threshold: f64,
-    /// The stabilization's projected gradient G (ξ = W⁻¹ G p) on the nodal pattern, and its
-    /// transpose in the same slots.
+    /// The stabilization's projected gradient G (ξ = W⁻¹ G p) on the nodal pattern.
     gradient_matrix: Vec<Point>,
-    gradient_transposed: Vec<Point>,
     /// A_FD p_D for the traction pressures `lift_pressures` (empty: to be computed).
     lift: Vec<f64>,
     lift_pressures: Vec<f64>,
@@ -263,12 +261,11 @@ impl Projection {
             pressure_reduced_rhs: vec![0.0; n],
             pressure_given: vec![0.0; n],
             projection_weight: vec![0.0; n],
-            pressure_scratch: std::cell::RefCell::new((vec![0.0; n], vec![[0.0; 3]; n])),
+            pressure_scratch: std::cell::RefCell::new(vec![0.0; n]),
             pressure_work: linalg::krylov::PcgWork::new(n),
             pressure_tolerance: tolerance,
             pressure_threshold: 0.0,
             gradient_matrix: vec![[0.0; 3]; nnz],
-            gradient_transposed: vec![[0.0; 3]; nnz],
             lift: vec![0.0; n],
             lift_pressures: Vec::new(),
             pressure_new: vec![0.0; n],

@@ -5,9 +5,9 @@
 //! subscale stabilization, implicit (lagging ξ made the pressure trail the flow; extrapolating
 //! it made a flow-driven start oscillate and grow at Δt = 0.01 s). A is symmetric positive
 //! definite and wider than the pattern (Gᵀ W⁻¹ G couples neighbours' neighbours): it is
-//! never formed. G (a 3-vector per entry) is kept on the nodal pattern, A is applied from
-//! L, G and Gᵀ, and solved by CG preconditioned with the seam's solver set up on (γ + τ) L,
-//! which bounds it within a factor 1 + τ/γ.
+//! never formed. G (a 3-vector per entry) is kept on the nodal pattern, A is applied from L
+//! and G in one sweep over the rows, and solved by CG preconditioned with the seam's solver
+//! set up on (γ + τ) L, which bounds it within a factor 1 + τ/γ.
 
 use std::cell::RefCell;
 
@@ -24,22 +24,21 @@ use crate::three_d::Point;
 struct PressureOperator<'a> {
     pattern: &'a Pattern,
     laplacian: &'a [f64],
-    /// G on the nodal pattern: (G p)_i = Σ_K∋i (τ_K V_K/4) ∇p_K, so that ξ = W⁻¹ G p; and
-    /// its transpose's entries in the same slots, row by row.
+    /// G on the nodal pattern: (G p)_i = Σ_K∋i (τ_K V_K/4) ∇p_K, so that ξ = W⁻¹ G p.
     gradient: &'a [Point],
-    gradient_transposed: &'a [Point],
     weight: &'a [f64],
     fixed: Option<&'a [u32]>,
-    scratch: &'a RefCell<(Vec<f64>, Vec<Point>)>,
+    /// The input with the fixed nodes' entries zeroed.
+    scratch: &'a RefCell<Vec<f64>>,
 }
 
 impl Operator for PressureOperator<'_> {
-    /// Two sweeps over the rows of the nodal pattern: (γ + τ)L x and ξ = W⁻¹ G x together,
-    /// then − Gᵀ ξ. Row sweeps read each entry once, in order (two element loops with
-    /// scattered sums cost twice as much).
+    /// One sweep over the rows of the nodal pattern, reading each entry once, in order: row
+    /// i gives (γ + τ)(L x)_i and ξ_i = (W⁻¹ G x)_i, and then, from the same entries still in
+    /// cache, scatters −(Gᵀ ξ)_j = −Σ_i G_ij·ξ_i into the rows j it touches. (A second sweep
+    /// for Gᵀ read as many bytes again; element loops with scattered sums, twice as many.)
     fn apply(&self, input: &[f64], y: &mut [f64]) {
-        let mut scratch = self.scratch.borrow_mut();
-        let (masked, xi) = &mut *scratch;
+        let mut masked = self.scratch.borrow_mut();
         let x = match self.fixed {
             Some(fixed) => {
                 for (i, m) in masked.iter_mut().enumerate() {
@@ -49,25 +48,22 @@ impl Operator for PressureOperator<'_> {
             }
             None => input,
         };
+        y.fill(0.0);
         for i in 0..self.pattern.n() {
             let start = self.pattern.row_start(i);
+            let row = self.pattern.row(i);
+            let (laplacian, gradient) = (&self.laplacian[start..start + row.len()], &self.gradient[start..start + row.len()]);
             let (mut lx, mut gx) = (0.0, [0.0; 3]);
-            for (k, &j) in (start..).zip(self.pattern.row(i)) {
-                lx += self.laplacian[k] * x[j];
-                let g = self.gradient[k];
+            for ((&j, l), g) in row.iter().zip(laplacian).zip(gradient) {
+                lx += l * x[j];
                 gx = [gx[0] + g[0] * x[j], gx[1] + g[1] * x[j], gx[2] + g[2] * x[j]];
             }
-            y[i] = lx;
+            y[i] += lx;
             let w = self.weight[i];
-            xi[i] = [gx[0] / w, gx[1] / w, gx[2] / w];
-        }
-        for (i, yi) in y.iter_mut().enumerate() {
-            let start = self.pattern.row_start(i);
-            let mut s = 0.0;
-            for (k, &j) in (start..).zip(self.pattern.row(i)) {
-                s += dot(self.gradient_transposed[k], xi[j]);
+            let xi = [gx[0] / w, gx[1] / w, gx[2] / w];
+            for (&j, g) in row.iter().zip(gradient) {
+                y[j] -= dot(*g, xi);
             }
-            *yi -= s;
         }
         if let Some(fixed) = self.fixed {
             for (i, &k) in fixed.iter().enumerate() {
@@ -85,7 +81,6 @@ impl Projection {
             pattern: &self.pattern,
             laplacian: &self.pressure_full,
             gradient: &self.gradient_matrix,
-            gradient_transposed: &self.gradient_transposed,
             weight: &self.projection_weight,
             fixed: fixed.then_some(&self.pressure_boundary[..]),
             scratch: &self.pressure_scratch,
@@ -100,7 +95,6 @@ impl Projection {
         self.pressure_full.fill(0.0);
         self.projection_weight.fill(0.0);
         self.gradient_matrix.fill([0.0; 3]);
-        self.gradient_transposed.fill([0.0; 3]);
         for (e, (t, tet)) in self.tets.iter().zip(&self.geometry).enumerate() {
             let h = tet.size;
             // Tezduyar's τ without the convective part, which would make the operator change
@@ -112,13 +106,9 @@ impl Projection {
                 for b in 0..4 {
                     let ab = self.slots[e][4 * a + b] as usize;
                     self.pressure_full[ab] += weight * dot(tet.grad[a], tet.grad[b]);
-                    // (τ_K V_K/4) ∇φ_b: column b of node a's projected gradient, and row b
-                    // of the transpose.
-                    let ba = self.slots[e][4 * b + a] as usize;
+                    // (τ_K V_K/4) ∇φ_b: column b of node a's projected gradient.
                     for c in 0..3 {
-                        let g = 0.25 * tau * tet.volume * tet.grad[b][c];
-                        self.gradient_matrix[ab][c] += g;
-                        self.gradient_transposed[ba][c] += g;
+                        self.gradient_matrix[ab][c] += 0.25 * tau * tet.volume * tet.grad[b][c];
                     }
                 }
             }
@@ -202,7 +192,6 @@ impl Projection {
             pattern: &self.pattern,
             laplacian: &self.pressure_full,
             gradient: &self.gradient_matrix,
-            gradient_transposed: &self.gradient_transposed,
             weight: &self.projection_weight,
             fixed: Some(&self.pressure_boundary),
             scratch: &self.pressure_scratch,
