@@ -1,19 +1,33 @@
-"""Mesh study of the coupled 3D pressure-wave tube (scenes/tube-3d.toml: the projection fluid
-and the membrane wall, IQN-ILS, Δt = 1e-4, 10 ms) on tubes refined in all three directions,
-(around, rings, along) = (4r, r, 10r), r = 5, 7, 9, 11, 14 (5k to 110k fluid nodes).
+"""Mesh studies of the coupled 3D scenes, each refined in all three directions from a few
+thousand to more than 100k fluid nodes (the projection fluid and the membrane wall, serial
+IQN-ILS, the scene's own Δt on every mesh):
 
-For each mesh: the wave speed (half-amplitude arrival between L/4 and 3L/4), the peak pressure
-at 3L/4, and the relative L2 difference of the outlet pressure over the 10 ms against the next
-finer mesh. From the three finest: the observed order of each scalar and its Richardson
-extrapolation (h ∝ 1/r). Writes docs/mesh-study.md, docs/mesh-study.png and
-docs/mesh-study.json; `--replot` redraws them from the JSON.
+- the pressure-wave tube, scenes/tube-3d.toml over 10 ms, (around, rings, along) = (4r, r, 10r),
+  r = 5 to 17 (5k to 198k nodes);
+- the same tube driven by a raised-cosine pulse of the same amplitude and duration (no jump:
+  the pressure-wave benchmark's rectangular pulse has a front that no mesh resolves), r = 5
+  to 14;
+- the thoracic aorta with support, scenes/aorta.toml over its first 250 ms (the window of the
+  speed-versus-accuracy chart), (4r, r, 16r), r = 3 to 12 (1.8k to 111k nodes).
 
-Run with `cargo xtask bench --mesh-study` (about 25 minutes here)."""
+For each mesh: the series the chart compares (speed_accuracy.py), a few scalars, and the
+relative L2 difference of the outlet pressure's change from t = 0 against the next finer mesh
+(the change, since the aorta's pressure sits on 77 mmHg). From the three finest: each scalar's
+observed order and its Richardson extrapolation (h ∝ 1/r).
+
+    python mesh_study.py [tube] [tube-smooth] [aorta] [--replot]
+
+runs the named studies (both by default), keeps the other's data, and writes docs/mesh-study.md,
+docs/mesh-study-<name>.png and docs/mesh-study.json, which the chart reads its references
+from; --replot redraws from the JSON. Run with `cargo xtask bench --mesh-study` (about 50
+minutes here). The text from "## What it shows" on in docs/mesh-study.md is kept."""
 
 import json
 import math
 import sys
 import tempfile
+import dataclasses
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -23,44 +37,107 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from run_output import ROOT, read_series, run_scene, scene_with_mesh  # noqa: E402
+from speed_accuracy import AORTA, TUBE  # noqa: E402
 
-LEVELS = [5, 7, 9, 11, 14]
-AMPLITUDE = 1.3332e4
 DOCS = ROOT / "docs"
+TUBE_AMPLITUDE = 1.3332e4
 
 
 def arrival(t, p):
-    k = int(np.argmax(p > 0.5 * AMPLITUDE))
-    return t[k - 1] + (0.5 * AMPLITUDE - p[k - 1]) / (p[k] - p[k - 1]) * (t[k] - t[k - 1])
+    """The time p first reaches half the inlet pulse's amplitude, interpolated."""
+    k = int(np.argmax(p > 0.5 * TUBE_AMPLITUDE))
+    return t[k - 1] + (0.5 * TUBE_AMPLITUDE - p[k - 1]) / (p[k] - p[k - 1]) * (t[k] - t[k - 1])
 
 
-def run_all():
+def wave_speed(s):
+    return 2.5 / (arrival(s["time"], s["fluid.probe[4].pressure"]) - arrival(s["time"], s["fluid.probe[2].pressure"]))
+
+
+@dataclass
+class Study:
+    """A scene refined as mesh(r) for r in levels, run to stop with the chart geometry's
+    `--set`s (and no snapshots); it keeps the chart's series and the named scalars."""
+
+    name: str
+    chart: object  # the speed_accuracy Geometry: its scene, sets and quantities
+    levels: list
+    mesh: object  # r → (around, rings, along)
+    shape: str  # the same, in words
+    outlet: str  # the quantity whose L2 difference between meshes is the criterion
+    scalars: dict  # label → function of the series and the chart's quantities
+
+
+TUBE_STUDY = Study(
+    "tube", TUBE, [5, 7, 9, 11, 14, 17], lambda r: (4 * r, r, 10 * r), "(4r, r, 10r)", "outlet pressure",
+    {
+        "wave speed (cm/s)": lambda s, q: wave_speed(s),
+        "peak at 3L/4 (dyn/cm²)": lambda s, q: float(np.max(s["fluid.probe[4].pressure"])),
+    },
+)
+
+AORTA_STUDY = Study(
+    "aorta", AORTA, [3, 4, 6, 8, 10, 12], lambda r: (4 * r, r, 16 * r), "(4r, r, 16r)", "descending outlet pressure",
+    {
+        "peak descending outlet pressure (dyn/cm²)": lambda s, q: float(np.max(q["descending outlet pressure"])),
+        "peak brachiocephalic flow (cm³/s)": lambda s, q: float(np.max(q["brachiocephalic flow"])),
+        "peak ring-mean displacement at 18.7 cm (cm)": lambda s, q: float(np.max(q["wall displacement, ring mean at 18.7 cm"])),
+    },
+)
+
+SMOOTH_TUBE_STUDY = dataclasses.replace(
+    TUBE_STUDY, name="tube-smooth", levels=[5, 7, 9, 11, 14],
+    chart=dataclasses.replace(TUBE, title="the pressure-wave tube, raised-cosine pulse", sets_3d=["components.inlet.parameters.shape=1"]),
+)
+
+STUDIES = {"tube": TUBE_STUDY, "tube-smooth": SMOOTH_TUBE_STUDY, "aorta": AORTA_STUDY}
+NO_SNAPSHOTS = ["components.fluid.parameters.snapshot_interval=0", "components.wall.parameters.snapshot_interval=0"]
+
+
+def change_l2(a, b):
+    """Relative L2 difference of a's change from its first value against b's."""
+    a, b = np.asarray(a) - a[0], np.asarray(b) - b[0]
+    return float(np.linalg.norm(a - b) / np.linalg.norm(b))
+
+
+def run_level(study, r, folder):
+    mesh = study.mesh(r)
+    nodes = (mesh[2] + 1) * (1 + mesh[1] * mesh[0])
+    scene = scene_with_mesh(folder, study.chart.scene_3d, f"study{r}", mesh)
+    out = Path(folder) / f"{study.name}-{r}"
+    sets = study.chart.sets_3d + (NO_SNAPSHOTS if study is AORTA_STUDY else [])
+    s = run_scene(scene, out, study.chart.stop, sets)
+    if s["status"] != "ok":
+        raise SystemExit(f"{study.name}, r = {r}: {s['status']}: {s.get('message')}")
+    series = read_series(out)
+    quantities = {name: read[1](series).tolist() for name, read in study.chart.quantities.items()}
+    q = {k: np.array(v) for k, v in quantities.items()}
+    return {
+        "r": r, "mesh": mesh, "nodes": nodes, "wall_time_s": s["wall_time_s"], "iterations_mean": s["iterations_mean"],
+        "time": series["time"].tolist(), "series": quantities,
+        "scalars": {label: f(series, q) for label, f in study.scalars.items()},
+    }
+
+
+def run_study(study, levels=None, save=lambda runs: None):
+    """The study's levels coarse to fine; save(runs) after each, so that a failure keeps them."""
     runs = []
     with tempfile.TemporaryDirectory() as folder:
-        for r in LEVELS:
-            mesh = (4 * r, r, 10 * r)
-            nodes = (mesh[2] + 1) * (1 + mesh[1] * mesh[0])
-            scene = scene_with_mesh(folder, "tube-3d.toml", f"study{r}", mesh)
-            out = Path(folder) / f"run-{r}"
-            s = run_scene(scene, out, 0.01)
-            if s["status"] != "ok":
-                raise SystemExit(f"r = {r}: {s['status']}: {s.get('message')}")
-            d = read_series(out)
-            t = d["time"]
-            runs.append({
-                "r": r, "nodes": nodes, "wall_time_s": s["wall_time_s"], "iterations_mean": s["iterations_mean"],
-                "time": t.tolist(), "outlet": d["fluid.probe[5].pressure"].tolist(),
-                "speed": 2.5 / (arrival(t, d["fluid.probe[4].pressure"]) - arrival(t, d["fluid.probe[2].pressure"])),
-                "peak": float(np.max(d["fluid.probe[4].pressure"])),
-            })
-            print(f"r = {r}: {nodes} nodes, {s['wall_time_s']:.0f} s, speed {runs[-1]['speed']:.2f}, peak {runs[-1]['peak']:.1f}", flush=True)
+        for r in levels or study.levels:
+            runs.append(run_level(study, r, folder))
+            save(runs)
+            run = runs[-1]
+            print(f"{study.name}, r = {r}: {run['nodes']} nodes, {run['wall_time_s']:.0f} s, {run['iterations_mean']:.2f} it/step, "
+                  + ", ".join(f"{k} {v:.6g}" for k, v in run["scalars"].items()), flush=True)
     return runs
 
 
 def order(values, h):
     """Observed order p and extrapolated value from three (h, f) with any ratios:
-    f_i = f* + C h_i^p, solved for p by bisection on the ratio of differences."""
+    f_i = f* + C h_i^p, solved for p by bisection on the ratio of differences; NaN where the
+    differences do not fit such a law with 0.05 < p < 8."""
     (f1, f2, f3), (h1, h2, h3) = values, h  # coarse to fine
+    if f2 == f3:
+        return float("nan"), float("nan")
     target = (f1 - f2) / (f2 - f3)
     g = lambda p: (h1**p - h2**p) / (h2**p - h3**p) - target  # noqa: E731
     lo, hi = 0.05, 8.0
@@ -74,60 +151,84 @@ def order(values, h):
     return p, f3 - c * h3**p
 
 
-def report(runs):
-    lines = [
-        "# Mesh study: the coupled 3D pressure-wave tube",
-        "",
-        "Made by `cargo xtask bench --mesh-study` (`tests/python/mesh_study.py`): `scenes/tube-3d.toml` (the",
-        "projection fluid and the membrane wall, serial IQN-ILS, Δt = 1e-4, 10 ms) on tubes refined as",
-        "(around, rings, along) = (4r, r, 10r). Wave speed: half-amplitude arrival between L/4 and 3L/4;",
-        "peak: the largest pressure at 3L/4; outlet L2: the relative L2 difference of the outlet's",
-        "pressure over the 10 ms against the next finer mesh (interpolated in time, same steps).",
-        "",
-        "| r | fluid nodes | wall time (s) | iterations per step | wave speed (cm/s) | peak at 3L/4 (dyn/cm²) | outlet L2 against the next finer |",
-        "|---|---|---|---|---|---|---|",
-    ]
+def section(study, runs):
+    """The markdown of one study: per mesh its cost, scalars and outlet L2 against the next
+    finer, then the orders and Richardson values of the three finest."""
+    g = study.chart
+    labels = list(study.scalars)
+    lines = [f"## {g.title[0].upper() + g.title[1:]}", "",
+             f"`scenes/{g.scene_3d}` over {g.stop * 1e3:.0f} ms, (around, rings, along) = {study.shape}.", "",
+             "| r | mesh | fluid nodes | wall time (s) | iterations per step | " + " | ".join(labels) + f" | {study.outlet}: L2 against the next finer |",
+             "|---|---|---|---|---|" + "---|" * len(labels) + "---|"]
     for k, run in enumerate(runs):
-        diff = ""
-        if k + 1 < len(runs):
-            a, b = np.array(run["outlet"]), np.array(runs[k + 1]["outlet"])
-            diff = f"{np.linalg.norm(a - b) / np.linalg.norm(b):.2%}"
-        lines.append(f"| {run['r']} | {run['nodes']} | {run['wall_time_s']:.0f} | {run['iterations_mean']:.2f} | {run['speed']:.2f} | {run['peak']:.1f} | {diff} |")
-    h = [1.0 / run["r"] for run in runs[-3:]]
-    lines += ["", "From the three finest meshes (h ∝ 1/r):", ""]
-    for name, key in [("wave speed (cm/s)", "speed"), ("peak at 3L/4 (dyn/cm²)", "peak")]:
-        values = [run[key] for run in runs[-3:]]
-        p, f = order(values, h)
-        if math.isnan(p):
-            lines.append(
-                f"- {name}: no asymptotic range. The successive differences {values[0] - values[1]:+.3g} and "
-                f"{values[1] - values[2]:+.3g} do not fit C h^p with 0.05 < p < 8, so no order and no "
-                f"Richardson value (finest {values[2]:.2f})"
-            )
-        else:
-            lines.append(f"- {name}: observed order {p:.2f}, Richardson-extrapolated {f:.2f} (finest {values[2]:.2f}, {values[2] / f - 1:+.2%})")
-    lines.append("")
-    (DOCS / "mesh-study.md").write_text("\n".join(lines) + "\n")
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    for run in runs:
-        ax.plot(1e3 * np.array(run["time"]), np.array(run["outlet"]) / 1e3, label=f"r = {run['r']} ({run['nodes']} nodes)")
-    ax.set_xlabel("time (ms)")
-    ax.set_ylabel("outlet pressure (10³ dyn/cm²)")
-    ax.set_title("tube-3d, projection fluid: the outlet pressure under refinement")
-    ax.legend()
+        diff = f"{change_l2(run['series'][study.outlet], runs[k + 1]['series'][study.outlet]):.2%}" if k + 1 < len(runs) else ""
+        scalars = " | ".join(f"{run['scalars'][label]:.6g}" for label in labels)
+        mesh = " × ".join(str(n) for n in run["mesh"])
+        lines.append(f"| {run['r']} | {mesh} | {run['nodes']} | {run['wall_time_s']:.0f} | {run['iterations_mean']:.2f} | {scalars} | {diff} |")
+    if len(runs) >= 3:
+        h = [1.0 / run["r"] for run in runs[-3:]]
+        lines += ["", "From the three finest meshes (h ∝ 1/r):", ""]
+        for label in labels:
+            values = [run["scalars"][label] for run in runs[-3:]]
+            p, f = order(values, h)
+            if math.isnan(p):
+                lines.append(f"- {label}: no asymptotic range. The successive differences {values[1] - values[0]:+.3g} and "
+                             f"{values[2] - values[1]:+.3g} do not fit C h^p with 0.05 < p < 8 (finest {values[2]:.6g}).")
+            else:
+                lines.append(f"- {label}: observed order {p:.2f}, Richardson-extrapolated {f:.6g} (finest {values[2]:.6g}, {values[2] / f - 1:+.2%}).")
+    return lines + ["", f"![{g.title}](mesh-study-{study.name}.png)", ""]
+
+
+def plot(study, runs, path):
+    """One panel per chart quantity, a line per mesh."""
+    names = list(study.chart.quantities)
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.8), squeeze=False)
+    for ax, name in zip(axes[0], names):
+        for run in runs:
+            ax.plot(1e3 * np.array(run["time"]), run["series"][name], lw=1, label=f"r = {run['r']} ({run['nodes']} nodes)")
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("time (ms)")
+        ax.grid(True, alpha=0.3)
+    axes[0, 0].legend(fontsize=6)
+    fig.suptitle(f"{study.chart.title} under refinement", fontsize=10)
     fig.tight_layout()
-    fig.savefig(DOCS / "mesh-study.png", dpi=120)
+    fig.savefig(path, dpi=100)
+
+
+def write(data, docs=DOCS):
+    """docs/mesh-study.md and its plots from {study name: runs}, keeping the hand-written part."""
+    path = docs / "mesh-study.md"
+    kept = ""
+    if path.exists() and "## What it shows" in path.read_text():
+        kept = path.read_text()[path.read_text().index("## What it shows"):]
+    lines = ["# Mesh studies: the coupled 3D tube and aorta", "",
+             "Made by `cargo xtask bench --mesh-study` (`tests/python/mesh_study.py`; `python tests/python/mesh_study.py "
+             "--replot` redraws from `mesh-study.json`): the projection fluid and the membrane wall, serial IQN-ILS, the "
+             "scene's Δt on every mesh, one run each on this 2-core machine. The L2 column is the relative L2 difference "
+             "of the outlet pressure's change from t = 0 over the window against the next finer mesh. The finest runs are "
+             "the references of `docs/speed-accuracy.md`.", ""]
+    for name, runs in data.items():
+        lines += section(STUDIES[name], runs)
+        plot(STUDIES[name], runs, docs / f"mesh-study-{name}.png")
+    path.write_text("\n".join(lines) + "\n" + kept)
     print("\n".join(lines))
 
 
-def main():
-    if "--replot" in sys.argv:
-        runs = json.loads((DOCS / "mesh-study.json").read_text())
-    else:
-        runs = run_all()
-        (DOCS / "mesh-study.json").write_text(json.dumps(runs))
-    report(runs)
+def main(args):
+    names = [a for a in args if a != "--replot"] or list(STUDIES)
+    if any(n not in STUDIES for n in names):
+        sys.exit(__doc__)
+    path = DOCS / "mesh-study.json"
+    data = json.loads(path.read_text()) if path.exists() else {}
+    data = data if isinstance(data, dict) else {}  # an older layout (a list of tube runs) is rerun
+    if "--replot" not in args:
+        for name in names:
+            def save(runs, name=name):
+                data[name] = runs
+                path.write_text(json.dumps(data))
+            run_study(STUDIES[name], save=save)
+    write({n: data[n] for n in STUDIES if n in data})
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))

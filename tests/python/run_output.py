@@ -25,8 +25,11 @@ def run_scene(scene, out, stop, sets=(), check=False):
     args = ["cargo", "xtask", "run", str(scene), "--out", str(out), "--quiet", "--set", f"time.stop={stop}"]
     for s in sets:
         args += ["--set", s]
-    subprocess.run(args, capture_output=True, cwd=ROOT, check=check)
-    return json.loads((Path(out) / "summary.json").read_text())
+    done = subprocess.run(args, capture_output=True, text=True, cwd=ROOT, check=check)
+    summary = Path(out) / "summary.json"
+    if not summary.exists():  # packaging or the master's start failed: say how
+        raise RuntimeError(f"{scene}: no {summary} (exit {done.returncode}):\n{done.stderr[-3000:]}")
+    return json.loads(summary.read_text())
 
 
 def scene_with_mesh(folder, scene, label, mesh):

@@ -1,6 +1,9 @@
 """Speed against accuracy on the pressure-wave tube and on the thoracic aorta: each fidelity
-(1D; 3D coarse, medium, fine) and coupling scheme, its error against the finest 3D run (outlet
-pressure and flow waveforms, wall displacement) against its wall time.
+(1D; 3D coarse, medium, fine with the projection fluid, and the monolithic fluid on the coarser
+meshes) and coupling scheme, its error against a reference (outlet pressure and flow
+waveforms, wall displacement) against its wall time. The references are the finest runs of the
+mesh studies (docs/mesh-study.json, `cargo xtask bench --mesh-study`; 198k and 111k fluid
+nodes); a geometry without one (the tests') is compared with its own finest mesh.
 
     python speed_accuracy.py OUT_DIR [tube|aorta ...]
     python speed_accuracy.py OUT_DIR --replot
@@ -24,6 +27,8 @@ from bench_fsi_3d import MESHES  # noqa: E402
 from run_output import ROOT, read_series, run_scene, scene_with_mesh  # noqa: E402
 
 SCHEMES = {"serial IQN-ILS": [], "serial Aitken": ["coupling.acceleration=aitken"], "parallel IQN-ILS": ["coupling.mode=parallel"]}
+MONOLITHIC = ["components.fluid.parameters.scheme=1"]  # fluid-3d's monolithic kernel (docs/fluid-3d.md)
+MESH_STUDY = ROOT / "docs" / "mesh-study.json"
 # The aorta's wall displacement is the ring mean at 18.7 cm (descending aorta), where 1D has its
 # one radial displacement: twelve probes around the ring.
 RING_ANGLES = [30.0 * k for k in range(12)]
@@ -39,9 +44,10 @@ def ring_mean(s):
 
 @dataclass
 class Geometry:
-    """One chart row: the 1D and 3D scenes, the meshes (coarsest first, the last is the
-    reference), the time window, extra `--set`s for the 3D runs, and per quantity how to read
-    it from a 1D and from a 3D run."""
+    """One chart row: the 1D and 3D scenes, the meshes (coarsest first), the time window, extra
+    `--set`s for the 3D runs, per quantity how to read it from a 1D and from a 3D run, the
+    meshes on which the monolithic fluid runs too (serial IQN-ILS), and the mesh study whose
+    finest run is the reference (None: the finest mesh here, serial IQN-ILS)."""
 
     title: str
     scene_1d: str
@@ -50,6 +56,8 @@ class Geometry:
     stop: float
     sets_3d: list
     quantities: dict  # name → (1D reader, 3D reader)
+    monolithic: list
+    reference: object = None
 
 
 TUBE = Geometry(
@@ -59,6 +67,7 @@ TUBE = Geometry(
         "outlet flow": (column("fluid.outlet.flow"), column("fluid.outlet.flow")),
         "wall displacement at L/2": (column("wall.probe[3].displacement"), column("wall.probe[3].displacement")),
     },
+    ["coarse", "medium (the scene's)"], "tube",
 )
 
 # The aorta scenes' step (1000 per cycle of 60/67 s); the master refuses a stop time that is
@@ -76,24 +85,31 @@ AORTA = Geometry(
         "descending outlet flow": (column("fluid4.outlet.flow"), column("fluid.outlet.flow")),
         "wall displacement, ring mean at 18.7 cm": (column("wall4.probe[2].displacement"), ring_mean),
     },
+    ["coarse (the CI mesh)", "medium"], "aorta",
 )
 
 GEOMETRIES = {"tube": TUBE, "aorta": AORTA}
 
 
 def error(x, y):
-    """Relative L2 error of x against the reference y, both at the reference's times."""
+    """Relative L2 error of x's change from t = 0 against the reference y's, both at the
+    reference's times: the change, since the aorta's pressure sits on 77 mmHg."""
+    x, y = x - x[0], y - y[0]
     return np.sqrt(np.mean((x - y) ** 2) / np.mean(y**2))
 
 
 def run_cases(g, folder):
-    """Every (fidelity, scheme) of a geometry, 1D first and the finest mesh last:
+    """Every (fidelity, scheme) of a geometry, 1D first, then the projection fluid's meshes
+    coarse to fine, then the monolithic fluid's:
     [(fidelity, scheme, (series, 0 for a 1D run or 1 for a 3D one), summary)]."""
-    models = [("1D", ROOT / "scenes" / g.scene_1d, [], 0)]
-    models += [("3D " + label.split()[0], scene_with_mesh(folder, g.scene_3d, label, mesh), g.sets_3d, 1) for label, mesh in g.meshes.items()]
+    models = [("1D", ROOT / "scenes" / g.scene_1d, [], 0, SCHEMES)]
+    scenes = {label: scene_with_mesh(folder, g.scene_3d, label, mesh) for label, mesh in g.meshes.items()}
+    models += [("3D " + label.split()[0], scenes[label], g.sets_3d, 1, SCHEMES) for label in g.meshes]
+    serial = {"serial IQN-ILS": []}
+    models += [("3D " + label.split()[0] + ", monolithic", scenes[label], g.sets_3d + MONOLITHIC, 1, serial) for label in g.monolithic]
     cases = []
-    for fidelity, scene, extra, dim in models:
-        for scheme, sets in SCHEMES.items():
+    for fidelity, scene, extra, dim, schemes in models:
+        for scheme, sets in schemes.items():
             out = folder / f"{fidelity}-{scheme}".replace(" ", "-")
             summary = run_scene(scene, out, g.stop, extra + sets)
             cases.append((fidelity, scheme, (read_series(out), dim), summary))
@@ -102,25 +118,33 @@ def run_cases(g, folder):
 
 
 def chart_rows(g, cases):
-    """The geometry's chart data: its title, quantities and per case the fidelity, scheme,
-    status, wall time, iterations per step and errors (None where the run failed)."""
-    reference, _ = cases[-len(SCHEMES)][2]  # the finest mesh, serial IQN-ILS
-    t = reference["time"]
-    ref = [read[1](reference) for read in g.quantities.values()]
+    """The geometry's chart data: its title, quantities, reference and per case the fidelity,
+    scheme, status, wall time, iterations per step and errors (None where the run failed)."""
+    if g.reference is None:
+        finest = len(g.meshes) * len(SCHEMES)  # after 1D and the coarser meshes: the finest, serial IQN-ILS
+        series = cases[finest][2][0]
+        t, ref = series["time"], [read[1](series) for read in g.quantities.values()]
+        resolution = " × ".join(str(n) for n in list(g.meshes.values())[-1])
+        reference = {"label": f"the finest 3D run ({resolution}, serial IQN-ILS)", "wall_time_s": cases[finest][3]["wall_time_s"]}
+    else:
+        study = json.loads(MESH_STUDY.read_text())[g.reference][-1]
+        t, ref = np.array(study["time"]), [np.array(study["series"][name]) for name in g.quantities]
+        mesh = " × ".join(str(n) for n in study["mesh"])
+        reference = {"label": f"the mesh study's finest run ({mesh}, {study['nodes']} fluid nodes, serial IQN-ILS; docs/mesh-study.md)",
+                     "wall_time_s": study["wall_time_s"]}
     points = []
     for fidelity, scheme, (series, dim), summary in cases:
         ok = summary["status"] == "ok"
         errors = [error(np.interp(t, series["time"], read[dim](series)), y) if ok else None for read, y in zip(g.quantities.values(), ref)]
         points.append({"fidelity": fidelity, "scheme": scheme, "status": summary["status"], "wall_time_s": summary["wall_time_s"],
                        "iterations_per_step": summary["iterations_mean"], "errors": errors})
-    resolution = " × ".join(str(n) for n in list(g.meshes.values())[-1])
-    return {"title": g.title, "stop": g.stop, "reference": resolution, "quantities": list(g.quantities), "points": points}
+    return {"title": g.title, "stop": g.stop, "reference": reference, "quantities": list(g.quantities), "points": points}
 
 
 def table(row):
     lines = [f"## {row['title'][0].upper() + row['title'][1:]}", "",
-             f"Errors: relative L2 over the first {row['stop'] * 1e3:.0f} ms against the finest 3D run ({row['reference']}, serial IQN-ILS); "
-             "wall time of the whole run on this 2-core machine, one run each.", "",
+             f"Errors: relative L2 of the change from t = 0 over the first {row['stop'] * 1e3:.0f} ms against {row['reference']['label']}, "
+             f"which took {row['reference']['wall_time_s']:.0f} s; wall time of the whole run on this 2-core machine, one run each.", "",
              "| fidelity | scheme | status | wall time (s) | iterations per step | " + " | ".join(row["quantities"]) + " |",
              "|---|---|---|---|---|" + "---|" * len(row["quantities"])]
     for p in row["points"]:
@@ -131,34 +155,37 @@ def table(row):
 
 def plot(rows, path):
     """One row of panels per geometry: error against wall time, a marker per scheme, a colour
-    per fidelity; the finest mesh's wall times are vertical lines, runs that failed are listed."""
+    per mesh (hollow: the monolithic fluid); the reference's wall time is a vertical line, runs
+    with no error (the reference itself) are dotted lines, runs that failed are listed."""
     width = max(len(row["quantities"]) for row in rows)
     fig, axes = plt.subplots(len(rows), width, figsize=(4 * width, 4.2 * len(rows)), squeeze=False)
     markers = {"serial IQN-ILS": "o", "serial Aitken": "s", "parallel IQN-ILS": "^"}
-    lines = {"serial IQN-ILS": "--", "serial Aitken": ":", "parallel IQN-ILS": "-."}
     for r, row in enumerate(rows):
-        fidelities = list(dict.fromkeys(p["fidelity"] for p in row["points"]))
-        colors = {f: f"C{3 if f == '1D' else k - 1}" for k, f in enumerate(fidelities)}
-        reference = row["points"][-len(SCHEMES)]
-        finest = reference["fidelity"]
+        meshes = list(dict.fromkeys(p["fidelity"].split(",")[0] for p in row["points"]))
+        colors = {f: f"C{3 if f == '1D' else k - 1}" for k, f in enumerate(meshes)}
         failed = [f"{p['fidelity']}, {p['scheme']}: {p['status']}" for p in row["points"] if p["status"] != "ok"]
         for k in range(width):
             ax = axes[r, k]
             if k >= len(row["quantities"]):
                 ax.axis("off")
                 continue
+            ax.axvline(row["reference"]["wall_time_s"], color="0.3", label="the reference's wall time")
             for p in row["points"]:
                 if p["status"] != "ok":
                     continue
-                if p["fidelity"] == finest:  # its errors are the coupling tolerance's or nil: its cost is what it shows
-                    ax.axvline(p["wall_time_s"], ls=lines[p["scheme"]], color="0.5", label=f"{finest}, {p['scheme']}" + (" (the reference)" if p is reference else ""))
+                color = colors[p["fidelity"].split(",")[0]]
+                label = f"{p['fidelity']}, {p['scheme']}"
+                if p["errors"][k] == 0:
+                    ax.axvline(p["wall_time_s"], ls=":", color=color, label=label + " (no error: the reference)")
                 else:
-                    ax.loglog(p["wall_time_s"], p["errors"][k], markers[p["scheme"]], color=colors[p["fidelity"]], label=f"{p['fidelity']}, {p['scheme']}")
+                    fill = "none" if "monolithic" in p["fidelity"] else color
+                    ax.loglog(p["wall_time_s"], p["errors"][k], markers[p["scheme"]], color=color, markerfacecolor=fill, label=label)
+            ax.set_xscale("log")
             ax.set_title(f"{row['title'].split('(')[0].strip()}:\n{row['quantities'][k]}", fontsize=9)
             ax.set_xlabel("wall time (s)")
             ax.grid(True, which="both", alpha=0.3)
-        axes[r, 0].set_ylabel("relative L2 error against the finest 3D")
-        axes[r, 0].legend(fontsize=6)
+        axes[r, 0].set_ylabel("relative L2 error against the reference")
+        axes[r, 0].legend(fontsize=5)
         if failed:
             axes[r, 0].text(0.02, 0.02, "not shown:\n" + "\n".join(failed), transform=axes[r, 0].transAxes, fontsize=6, va="bottom")
     fig.tight_layout()
@@ -167,7 +194,7 @@ def plot(rows, path):
 
 def write(rows, out_dir):
     lines = ["# Speed against accuracy", "",
-             "Regenerate with `cargo xtask chart` (the runs, about 40 minutes); redraw the plot from `speed-accuracy.json` with "
+             "Regenerate with `cargo xtask chart` (the runs, about 40 minutes, after `cargo xtask bench --mesh-study`, whose finest runs are the references); redraw the plot from `speed-accuracy.json` with "
              "`python tests/python/speed_accuracy.py docs --replot`. `docs/choosing-a-model.md` reads it.", ""]
     for row in rows:
         lines += table(row)
