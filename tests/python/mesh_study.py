@@ -15,11 +15,12 @@ relative L2 difference of the outlet pressure's change from t = 0 against the ne
 (the change, since the aorta's pressure sits on 77 mmHg). From the three finest: each scalar's
 observed order and its Richardson extrapolation (h ∝ 1/r).
 
-    python mesh_study.py [tube] [tube-smooth] [aorta] [--replot]
+    python mesh_study.py [tube] [tube-smooth] [aorta] [--levels R,R,...] [--replot]
 
-runs the named studies (both by default), keeps the other's data, and writes docs/mesh-study.md,
+runs the named studies (all by default), keeps the others' data, and writes docs/mesh-study.md,
 docs/mesh-study-<name>.png and docs/mesh-study.json, which the chart reads its references
-from; --replot redraws from the JSON. Run with `cargo xtask bench --mesh-study` (about 50
+from; --levels runs only those r and merges them into the study's saved levels (to extend a
+study or redo one mesh); --replot redraws from the JSON. Run with `cargo xtask bench --mesh-study` (about 50
 minutes here). The text from "## What it shows" on in docs/mesh-study.md is kept."""
 
 import json
@@ -165,6 +166,11 @@ def section(study, runs):
         scalars = " | ".join(f"{run['scalars'][label]:.6g}" for label in labels)
         mesh = " × ".join(str(n) for n in run["mesh"])
         lines.append(f"| {run['r']} | {mesh} | {run['nodes']} | {run['wall_time_s']:.0f} | {run['iterations_mean']:.2f} | {scalars} | {diff} |")
+    if len(runs) >= 2:
+        nodes, times = np.log([run["nodes"] for run in runs]), np.log([run["wall_time_s"] for run in runs])
+        per_step = runs[-1]["wall_time_s"] / (len(runs[-1]["time"]) - 1)
+        lines += ["", f"Wall time grows as n^{np.polyfit(nodes, times, 1)[0]:.2f} in fluid nodes n (log–log fit over the table); "
+                  f"a step on the finest mesh, its coupling iterations included, takes {per_step:.2f} s."]
     if len(runs) >= 3:
         h = [1.0 / run["r"] for run in runs[-3:]]
         lines += ["", "From the three finest meshes (h ∝ 1/r):", ""]
@@ -214,19 +220,42 @@ def write(data, docs=DOCS):
     print("\n".join(lines))
 
 
-def main(args):
+def parse(args):
+    """(study names, levels or None, replot) from the command line; the usage on anything else."""
+    levels = None
+    if "--levels" in args:
+        k = args.index("--levels")
+        try:
+            levels = [int(r) for r in args[k + 1].split(",")]
+        except (IndexError, ValueError):
+            sys.exit(f"--levels takes a comma-separated list of r, e.g. --levels 12 or --levels 5,7\n\n{__doc__}")
+        args = args[:k] + args[k + 2:]
     names = [a for a in args if a != "--replot"] or list(STUDIES)
-    if any(n not in STUDIES for n in names):
-        sys.exit(__doc__)
+    unknown = [n for n in names if n not in STUDIES]
+    if unknown:
+        sys.exit(f"no study named {', '.join(unknown)} (the studies: {', '.join(STUDIES)})\n\n{__doc__}")
+    return names, levels, "--replot" in args
+
+
+def merged(old, new):
+    """The runs of old whose r is not rerun in new, and new, coarse to fine."""
+    rerun = {run["r"] for run in new}
+    return sorted([run for run in old if run["r"] not in rerun] + new, key=lambda run: run["r"])
+
+
+def main(args):
+    names, levels, replot = parse(args)
     path = DOCS / "mesh-study.json"
     data = json.loads(path.read_text()) if path.exists() else {}
     data = data if isinstance(data, dict) else {}  # an older layout (a list of tube runs) is rerun
-    if "--replot" not in args:
+    if not replot:
         for name in names:
-            def save(runs, name=name):
-                data[name] = runs
+            kept = data.get(name, []) if levels else []
+
+            def save(runs, name=name, kept=kept):
+                data[name] = merged(kept, runs)
                 path.write_text(json.dumps(data))
-            run_study(STUDIES[name], save=save)
+            run_study(STUDIES[name], levels, save=save)
     write({n: data[n] for n in STUDIES if n in data})
 
 

@@ -129,6 +129,11 @@ def chart_rows(g, cases):
     else:
         study = json.loads(MESH_STUDY.read_text())[g.reference][-1]
         t, ref = np.array(study["time"]), [np.array(study["series"][name]) for name in g.quantities]
+        if t[-1] < g.stop * (1 - 1e-9):
+            raise SystemExit(f"the mesh study's {g.reference} runs end at {t[-1]:.6g} s, before the chart's {g.stop:.6g} s: "
+                             "rerun `cargo xtask bench --mesh-study` with the chart's window")
+        keep = t <= g.stop * (1 + 1e-9)  # the chart's window, if the study ran longer
+        t, ref = t[keep], [y[keep] for y in ref]
         mesh = " × ".join(str(n) for n in study["mesh"])
         reference = {"label": f"the mesh study's finest run ({mesh}, {study['nodes']} fluid nodes, serial IQN-ILS; docs/mesh-study.md)",
                      "wall_time_s": study["wall_time_s"]}
@@ -194,7 +199,7 @@ def plot(rows, path):
 
 def write(rows, out_dir):
     lines = ["# Speed against accuracy", "",
-             "Regenerate with `cargo xtask chart` (the runs, about 40 minutes, after `cargo xtask bench --mesh-study`, whose finest runs are the references); redraw the plot from `speed-accuracy.json` with "
+             "Regenerate with `cargo xtask chart` (the runs, about 17 minutes, after `cargo xtask bench --mesh-study`, whose finest runs are the references); redraw the plot from `speed-accuracy.json` with "
              "`python tests/python/speed_accuracy.py docs --replot`. `docs/choosing-a-model.md` reads it.", ""]
     for row in rows:
         lines += table(row)

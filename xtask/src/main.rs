@@ -43,14 +43,17 @@ enum Task {
         /// The coupling's iterations as the wall's density falls (docs/fsi-3d.md).
         #[arg(long)]
         added_mass: bool,
-        /// The mesh study of the coupled 3D tube, 5k to 110k fluid nodes (docs/mesh-study.md).
+        /// The mesh studies (docs/mesh-study.md): the coupled 3D tube, 5k to 198k fluid nodes,
+        /// the same tube under a smooth pulse, and the aorta, 1.8k to 111k; about an hour.
+        /// One study or one mesh: python tests/python/mesh_study.py aorta --levels 12.
         #[arg(long)]
         mesh_study: bool,
     },
     /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
     Stability,
     /// The speed-versus-accuracy chart of the pressure-wave tube and the aorta (1D, 3D coarse
-    /// to fine, each coupling scheme): docs/speed-accuracy.{md,png,json}, about 50 minutes.
+    /// to fine, each coupling scheme, and the monolithic fluid on the coarser meshes) against
+    /// the mesh study's finest runs: docs/speed-accuracy.{md,png,json}, about 17 minutes.
     Chart,
     /// Run scenes/aorta.toml and scenes/aorta-nosupport.toml (3 cycles each, about 5 minutes
     /// each on 2 cores) into runs/, then write docs/aorta-results.md and its plots.
