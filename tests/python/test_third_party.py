@@ -1,7 +1,8 @@
-"""An FMU this project did not build: a resistance outlet written in C against the FMI 2.0
-headers fmpy ships, compiled here with gcc and packaged by hand. fmpy validates and runs it,
-and the master couples it in place of an outlet of windkessel-0d, changing only that
-outlet's lines of the scene."""
+"""FMUs this project did not build, coupled in place of an outlet of windkessel-0d by changing
+only that outlet's lines of the scene: a resistance outlet written in C against the FMI 2.0
+headers fmpy ships, compiled here with gcc and packaged by hand (fmpy validates and runs it
+too), and an RCR outlet built with pythonfmu, whose binary needs libpython loaded by the
+master."""
 
 import os
 import shutil
@@ -88,3 +89,45 @@ def test_a_nan_output_stops_the_run_with_the_component_step_and_time(third_party
     assert '"status": "diverged"' in summary
     # Everything up to the failure is on disk: the header and the initial row.
     assert len((out / "series.csv").read_text().splitlines()) >= 1
+
+
+ONE_CYCLE = ("stop = 8.955223880597014   # 10 cycles of 60/67 s", "stop = 0.8955223880597014")
+
+
+@pytest.fixture(scope="module")
+def pythonfmu_rcr(tmp_path_factory):
+    """An RCR outlet built with pythonfmu (third_party/pyrcr.py): its binary calls the Python
+    runtime without linking libpython, which the master's importer must load for it."""
+    import sys
+
+    out = tmp_path_factory.mktemp("pythonfmu")
+    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(HERE / "pyrcr.py"), "-d", str(out)], check=True, capture_output=True)
+    return out / "pyrcr.fmu"
+
+
+def test_a_pythonfmu_outlet_runs_in_the_master_as_its_own_equations_say(pythonfmu_rcr, tmp_path):
+    import numpy as np
+
+    rp, c, rd, pd, p0 = 150.0, 3.17e-4, 2500.0, 0.0, 1.0666e5
+    scene = scene_with_outlet4(pythonfmu_rcr, f"{{ Rp = {rp}, C = {c}, Rd = {rd}, Pd = {pd}, P0 = {p0} }}")
+    scene = scene.replace(*ONE_CYCLE)
+    p, out = master_run(scene, tmp_path, "pythonfmu")
+    assert p.returncode == 0, p.stderr
+    s = read_series(out)
+    t, q, p4 = s["time"], 0.636 * s["inflowflow"], s["outlet4pressure"]
+    assert len(t) == 1001
+    # The outlet holds the flow it was given at t_k over the step and integrates its
+    # compliance exactly: the same recurrence here must give its pressures.
+    pc = p0
+    for k in range(len(t) - 1):
+        target = pd + rd * q[k]
+        pc = target + (pc - target) * np.exp(-(t[k + 1] - t[k]) / (rd * c))
+        assert abs(p4[k + 1] - (pc + rp * q[k])) <= 1e-9 * abs(p4[k + 1]), (k, p4[k + 1], pc + rp * q[k])
+    # Against the project's RCR on the unchanged scene, which takes the flow as linear over
+    # the step: the two flows differ by at most a step's change |Δq|, and the outlet's gain
+    # from flow to pressure is at most Rp + Rd.
+    own, own_out = master_run((ROOT / "scenes" / "windkessel-0d.toml").read_text().replace(ONE_CYCLE[0], ONE_CYCLE[1]), tmp_path, "own")
+    assert own.returncode == 0, own.stderr
+    reference = read_series(own_out)["outlet4pressure"]
+    lag = (rp + rd) * np.max(np.abs(np.diff(q)))
+    assert np.max(np.abs(p4 - reference)) <= lag, (np.max(np.abs(p4 - reference)), lag)
