@@ -19,8 +19,9 @@
 //! sweep, residual, backward sweep) and one over each P_l and R_l, so a few fine-grid
 //! matrix–vector products; it allocates nothing. The cycle reads its matrices in single
 //! precision with 32-bit indices (8 bytes per entry, half of double precision and `usize`)
-//! and computes in double: a preconditioner needs no more, and CG's own products stay exact. Under CG the iteration count stays flat under
-//! refinement (7 at 10³…40³ for a smooth right-hand side; 10–12 at 20³…64³ for a rough one).
+//! and computes in double: a preconditioner needs no more, and CG's own products stay exact.
+//! Under CG the iteration count stays flat under refinement (7 at 10³…40³ for a smooth
+//! right-hand side; 10–12 at 20³…64³ for a rough one).
 //!
 //! Use with faer's `conjugate_gradient` (`&Amg` is its `precond`), but with
 //! `InitialGuessStatus::MaybeNonZero` and x = 0: in faer 0.24.4 `Zero` never copies b into the
@@ -179,7 +180,6 @@ impl Csr {
         }
         out
     }
-
 }
 
 /// A level's matrix as the cycle reads it: single-precision values and 32-bit columns, half

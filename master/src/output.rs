@@ -27,7 +27,7 @@ impl CsvFile {
     pub fn create(path: &Path, header: &[String]) -> std::io::Result<CsvFile> {
         let file = File::create(path)?;
         let mut f = CsvFile { path: path.to_path_buf(), file, pending: Vec::new(), len: 0 };
-        f.write_line(&header.join(","))?;
+        f.line(&header.join(","))?;
         f.flush()?;
         Ok(f)
     }
@@ -53,7 +53,8 @@ impl CsvFile {
         Ok(CsvFile { path: path.to_path_buf(), file, pending: Vec::new(), len })
     }
 
-    fn write_line(&mut self, line: &str) -> std::io::Result<()> {
+    /// One row as written already (its cells joined by commas).
+    pub fn line(&mut self, line: &str) -> std::io::Result<()> {
         self.pending.extend_from_slice(line.as_bytes());
         self.pending.push(b'\n');
         self.len += line.len() as u64 + 1;
@@ -65,15 +66,10 @@ impl CsvFile {
         self.pending.len()
     }
 
-    /// One row as written already (its cells joined by commas).
-    pub fn line(&mut self, line: &str) -> std::io::Result<()> {
-        self.write_line(line)
-    }
-
     /// One row of numbers, each written so that it reads back to the same bits.
     pub fn row(&mut self, values: impl IntoIterator<Item = f64>) -> std::io::Result<()> {
         let line: Vec<String> = values.into_iter().map(|v| format!("{v:?}")).collect();
-        self.write_line(&line.join(","))
+        self.line(&line.join(","))
     }
 
     /// Write the rows held.

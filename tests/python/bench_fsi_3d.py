@@ -6,7 +6,7 @@ table goes to stdout (docs/fsi-3d.md quotes it)."""
 import sys
 import tempfile
 
-from run_output import run_scene, scene_with_mesh
+from run_output import run_scene, scene_with_mesh, tube_nodes
 
 # (around, rings, along) of both components' tube.
 MESHES = {"coarse": (12, 3, 20), "medium (the scene's)": (16, 4, 40), "fine": (20, 5, 50)}
@@ -28,8 +28,7 @@ def main():
     print("|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as folder:
         for label, mesh in MESHES.items():
-            around, rings, along = mesh
-            nodes = (along + 1) * (1 + rings * around)
+            nodes = tube_nodes(mesh)
             scene = scene_with_mesh(folder, "tube-3d.toml", label, mesh)
             for name, sets in SCHEMES.items():
                 s = run(scene, sets)

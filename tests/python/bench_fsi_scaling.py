@@ -13,11 +13,10 @@ import sys
 import tempfile
 from pathlib import Path
 
-from run_output import ROOT, scene_with_mesh
+from run_output import MONOLITHIC, ROOT, scene_with_mesh, tube_nodes
 
 LEVELS = [5, 7, 9, 11, 14]
 MONOLITHIC_LEVELS = [3, 4, 5]
-MONOLITHIC = "components.fluid.parameters={ rho = 1.0, mu = 0.03, transient_tau = 1, scheme = 1 }"
 
 
 def run(scene, out, sets):
@@ -35,10 +34,10 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|---|")
     points = []
     with tempfile.TemporaryDirectory() as folder:
-        for name, levels, sets in [("projection", LEVELS, []), ("monolithic", MONOLITHIC_LEVELS, [MONOLITHIC])]:
+        for name, levels, sets in [("projection", LEVELS, []), ("monolithic", MONOLITHIC_LEVELS, MONOLITHIC)]:
             for r in levels:
                 mesh = (4 * r, r, 10 * r)
-                nodes = (mesh[2] + 1) * (1 + mesh[1] * mesh[0])
+                nodes = tube_nodes(mesh)
                 scene = scene_with_mesh(folder, "tube-3d.toml", f"r{r}{name[0]}", mesh)
                 out = Path(folder) / f"run-{name}-{r}"
                 s, rss = run(scene, out, sets)

@@ -37,7 +37,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from run_output import ROOT, read_series, run_scene, scene_with_mesh  # noqa: E402
+from run_output import ROOT, read_series, run_scene, scene_with_mesh, tube_nodes  # noqa: E402
 from speed_accuracy import AORTA, TUBE  # noqa: E402
 
 DOCS = ROOT / "docs"
@@ -102,7 +102,7 @@ def change_l2(a, b):
 
 def run_level(study, r, folder):
     mesh = study.mesh(r)
-    nodes = (mesh[2] + 1) * (1 + mesh[1] * mesh[0])
+    nodes = tube_nodes(mesh)
     scene = scene_with_mesh(folder, study.chart.scene_3d, f"study{r}", mesh)
     out = Path(folder) / f"{study.name}-{r}"
     sets = study.chart.sets_3d + (NO_SNAPSHOTS if study is AORTA_STUDY else [])

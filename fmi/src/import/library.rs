@@ -107,6 +107,13 @@ pub struct Library {
 unsafe impl Send for Library {}
 unsafe impl Sync for Library {}
 
+/// The reason `dlerror` gives for the last failed `dlopen` of this thread, if any.
+pub(super) fn dlopen_error() -> Option<String> {
+    // SAFETY: dlerror returns NULL or a valid C string describing the last failure.
+    let e = unsafe { libc::dlerror() };
+    (!e.is_null()).then(|| unsafe { CStr::from_ptr(e) }.to_string_lossy().into_owned())
+}
+
 impl Library {
     pub fn load(path: &Path) -> Result<Library, LoadError> {
         let open_error = |reason: String| LoadError::Open { path: path.to_path_buf(), reason };
@@ -118,9 +125,7 @@ impl Library {
             // SAFETY: c_path is a valid NUL-terminated string.
             let handle = unsafe { libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
             if handle.is_null() {
-                // SAFETY: dlerror returns NULL or a valid C string describing the last failure.
-                let e = unsafe { libc::dlerror() };
-                return Err(if e.is_null() { "dlopen failed".to_string() } else { unsafe { CStr::from_ptr(e) }.to_string_lossy().into_owned() });
+                return Err(dlopen_error().unwrap_or_else(|| "dlopen failed".to_string()));
             }
             Ok(handle)
         };

@@ -4,7 +4,7 @@
 //! libpython into the process with RTLD_GLOBAL, so that the FMU's binary finds those symbols,
 //! and tries again; where there is no libpython to load, the error says so and how to fix it.
 
-use std::ffi::{CStr, CString};
+use std::ffi::CString;
 use std::sync::OnceLock;
 
 /// The environment variable naming the libpython to load (a path or a soname); without it the
@@ -38,9 +38,7 @@ pub fn load_runtime() -> Result<String, String> {
                 if !handle.is_null() {
                     return Ok(name);
                 }
-                // SAFETY: dlerror returns NULL or a valid C string describing the last failure.
-                let e = unsafe { libc::dlerror() };
-                tried.push(if e.is_null() { name } else { unsafe { CStr::from_ptr(e) }.to_string_lossy().into_owned() });
+                tried.push(super::library::dlopen_error().unwrap_or(name));
             }
             Err(tried.join("; "))
         })
