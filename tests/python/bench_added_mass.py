@@ -8,11 +8,11 @@ import sys
 import tempfile
 from pathlib import Path
 
-from run_output import run_scene
+from run_output import MONOLITHIC, run_scene
 
 ROOT = Path(__file__).resolve().parents[2]
 DENSITIES = [1.2, 0.3, 0.1, 0.03, 0.01]
-FLUIDS = {"projection": [], "monolithic": ["components.fluid.parameters.scheme=1", "components.fluid.parameters.transient_tau=1"]}
+FLUIDS = {"projection": [], "monolithic": MONOLITHIC}
 
 
 def main():

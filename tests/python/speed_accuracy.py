@@ -24,10 +24,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from bench_fsi_3d import MESHES  # noqa: E402
-from run_output import ROOT, read_series, run_scene, scene_with_mesh  # noqa: E402
+from run_output import MONOLITHIC, ROOT, read_series, run_scene, scene_with_mesh  # noqa: E402
 
 SCHEMES = {"serial IQN-ILS": [], "serial Aitken": ["coupling.acceleration=aitken"], "parallel IQN-ILS": ["coupling.mode=parallel"]}
-MONOLITHIC = ["components.fluid.parameters.scheme=1"]  # fluid-3d's monolithic kernel (docs/fluid-3d.md)
 MESH_STUDY = ROOT / "docs" / "mesh-study.json"
 # The aorta's wall displacement is the ring mean at 18.7 cm (descending aorta), where 1D has its
 # one radial displacement: twelve probes around the ring.
