@@ -200,11 +200,17 @@ impl CycleMatrix {
             return Err(format!("AMG: a level of {} rows, {} columns and {} entries exceeds 32-bit indices", a.nrows(), a.ncols, a.nnz()));
         }
         let val: Vec<f32> = a.val.iter().map(|&v| v as f32).collect();
-        // Overflow to infinity, or underflow below the normal range, would change the matrix.
-        let lost = |(&v, &exact): (&f32, &f64)| !v.is_finite() || (exact != 0.0 && v.abs() < f32::MIN_POSITIVE);
-        if let Some(k) = val.iter().zip(&a.val).position(lost) {
-            let row = a.row_ptr.partition_point(|&p| p <= k) - 1;
-            return Err(format!("AMG: matrix entry ({row}, {}) = {:e} is outside single precision's range", a.col_idx[k], a.val[k]));
+        // Overflow to infinity changes the matrix; so does underflow below the normal range,
+        // but only for an entry that single precision would resolve beside its row's largest
+        // (round-off residues of cancelled element terms, 1e-39 beside 1e-5, stay subnormal:
+        // rounding the large entries changes the row more).
+        for row in 0..a.nrows() {
+            let range = a.row_ptr[row]..a.row_ptr[row + 1];
+            let largest = a.val[range.clone()].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let lost = |k: &usize| !val[*k].is_finite() || (a.val[*k].abs() > f32::EPSILON as f64 * largest && val[*k].abs() < f32::MIN_POSITIVE);
+            if let Some(k) = range.clone().find(lost) {
+                return Err(format!("AMG: matrix entry ({row}, {}) = {:e} is outside single precision's range", a.col_idx[k], a.val[k]));
+            }
         }
         Ok(CycleMatrix { row_ptr: a.row_ptr.iter().map(|&p| p as u32).collect(), col_idx: a.col_idx.iter().map(|&j| j as u32).collect(), val })
     }

@@ -234,4 +234,8 @@ fn bad_input_is_an_error() {
         eprintln!("entries of size {tiny:e}: {message:?}");
         assert!(message.is_some_and(|m| m.contains("single precision") && m.contains("(0, 0)")));
     }
+    // A round-off residue far below its row's scale (the pressure matrix at Δt = 2.5e-5 has
+    // 4e-39 beside 1e-5) is no loss: single precision could not resolve it anyway.
+    let residue = matrix(2, 2, &[(0, 0, 2e-5), (0, 1, -4e-39), (1, 0, -4e-39), (1, 1, 2e-5)]);
+    assert!(Amg::new(residue.as_ref(), &AmgParams::default()).is_ok());
 }
