@@ -1,10 +1,10 @@
-//! Cost of the projection fluid (the default 3D fluid) against the stabilized monolithic one
-//! on the pressure-wave tube (L = 5 cm, R = 0.5 cm, ρ = 1, μ = 0.03, Δt = 1e-4, the inlet at
-//! 1.3332e4 dyn/cm², the outlet at 0, the wall at rest) refined in all three directions:
-//! time per step by part, a step repeated from the same state (what a coupling subiteration
-//! costs), solver iterations, memory the kernel holds and the process's peak, and the cost
-//! exponent (log–log fit of step time against nodes). The pressure solve is compared with
-//! the time its memory traffic would take at the machine's bandwidth.
+//! Cost of the 3D fluid's projection kernel on the pressure-wave tube (L = 5 cm, R = 0.5 cm,
+//! ρ = 1, μ = 0.03, Δt = 1e-4, the inlet at 1.3332e4 dyn/cm², the outlet at 0, the wall at
+//! rest) refined in all three directions: time per step by part, a step repeated from the
+//! same state (what a coupling subiteration costs), solver iterations, memory the kernel holds
+//! and the process's peak, and the cost exponent (log–log fit of step time against nodes).
+//! The pressure solve is compared with the time its memory traffic would take at the
+//! machine's bandwidth.
 //!
 //! Run: cargo bench -p fluid-fmu --bench projection [-- --quick | --levels 11,14]
 
@@ -15,7 +15,7 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use fluid_fmu::projection::Projection;
-use fluid_fmu::three_d::{Boundaries, NavierStokes, NsParams, Point};
+use fluid_fmu::three_d::{Boundaries, NsParams, Point};
 use linalg::solve::SpdBackend;
 use mesh::tube::{Centreline, TubeMesh, TubeSpec};
 
@@ -100,20 +100,6 @@ fn projection(rings: usize, steps: usize, bw: f64) -> Row {
     Row { nodes: m.nodes.len(), setup, step: total / s, parts: parts.map(|x| x / s), repeated, velocity_iterations: vi / steps, pressure_iterations: pi / steps, repeated_iterations, held, peak: peak_rss(), bound, allocations }
 }
 
-fn monolithic(rings: usize, steps: usize) -> (usize, f64, f64) {
-    let (m, b) = tube(rings);
-    let live = LIVE.load(Ordering::Relaxed);
-    let mut ns = NavierStokes::new(params(), m.nodes.clone(), m.tets.clone(), b).unwrap();
-    let wall = vec![[0.0; 3]; m.wall_nodes.len()];
-    ns.step(DT, &wall, &[0.0, P_IN]).unwrap();
-    let held = (LIVE.load(Ordering::Relaxed) - live) as f64;
-    let t = Instant::now();
-    for _ in 0..steps {
-        ns.step(DT, &wall, &[0.0, P_IN]).unwrap();
-    }
-    (m.nodes.len(), t.elapsed().as_secs_f64() / steps as f64, held)
-}
-
 fn fit(points: &[(f64, f64)]) -> f64 {
     let n = points.len() as f64;
     let (mx, my) = (points.iter().map(|p| p.0.ln()).sum::<f64>() / n, points.iter().map(|p| p.1.ln()).sum::<f64>() / n);
@@ -157,13 +143,6 @@ fn main() {
     }
     if points.len() >= 2 {
         println!("\ncost exponent, 5k to 100k nodes (log–log least squares): step {:.2}, repeated step {:.2}", fit(&points), fit(&repeated));
-    }
-    println!("\nThe monolithic kernel (one sparse LU per step) on the same tubes, as far as it fits:\n");
-    println!("| r | nodes | step (s) | memory held (MB) |");
-    println!("|---|---|---|---|");
-    for &r in if quick { &[3usize][..] } else { &[4, 5][..] } {
-        let (nodes, step, held) = monolithic(r, 2);
-        println!("| {r} | {nodes} | {step:.3} | {:.0} |", held / 1e6);
     }
     println!("\nmemory bandwidth (copy of 256 MiB, best of 5): {:.2} GB/s", bw / 1e9);
 }

@@ -3,8 +3,7 @@ the membrane wall, serial IQN-ILS, tolerance 1e-6) on tubes refined in all three
 (around, rings, along) = (4r, r, 10r), for the first 1 ms (10 steps of 1e-4 s, the pulse
 entering): time per coupled step with all its iterations, by component, the iterations, and
 the peak resident memory of the whole run (GNU time's maximum RSS over the master process
-tree). The stabilized monolithic fluid (`scheme = 1`) runs beside it on the meshes it fits.
-Run with `cargo xtask bench --fsi-scaling`; the table goes to stdout (docs/fluid-3d.md)."""
+tree). Run with `cargo xtask bench --fsi-scaling`; the table goes to stdout (docs/fluid-3d.md)."""
 
 import json
 import math
@@ -13,44 +12,39 @@ import sys
 import tempfile
 from pathlib import Path
 
-from run_output import MONOLITHIC, ROOT, scene_with_mesh, tube_nodes
+from run_output import ROOT, scene_with_mesh, tube_nodes
 
 LEVELS = [5, 7, 9, 11, 14]
-MONOLITHIC_LEVELS = [3, 4, 5]
 
 
-def run(scene, out, sets):
+def run(scene, out):
     """Package and run the scene; its summary and the peak RSS (MB) of the run."""
     args = ["/usr/bin/time", "-f", "%M", "cargo", "xtask", "run", str(scene), "--out", str(out), "--quiet", "--set", "time.stop=0.001"]
-    for s in sets:
-        args += ["--set", s]
     done = subprocess.run(args, capture_output=True, cwd=ROOT, text=True)
     rss = float(done.stderr.strip().splitlines()[-1]) / 1024.0
     return json.loads((Path(out) / "summary.json").read_text()), rss
 
 
 def main():
-    print("| fluid | r | fluid nodes | status | iterations per step | fluid (s/step) | wall (s/step) | master (s/step) | coupled step (s) | peak RSS (MB) |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| r | fluid nodes | status | iterations per step | fluid (s/step) | wall (s/step) | master (s/step) | coupled step (s) | peak RSS (MB) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     points = []
     with tempfile.TemporaryDirectory() as folder:
-        for name, levels, sets in [("projection", LEVELS, []), ("monolithic", MONOLITHIC_LEVELS, MONOLITHIC)]:
-            for r in levels:
-                mesh = (4 * r, r, 10 * r)
-                nodes = tube_nodes(mesh)
-                scene = scene_with_mesh(folder, "tube-3d.toml", f"r{r}{name[0]}", mesh)
-                out = Path(folder) / f"run-{name}-{r}"
-                s, rss = run(scene, out, sets)
-                steps = max(s["steps"], 1)
-                part = {c["name"]: c["seconds"] / steps for c in s["time_in_components_s"]}
-                total = s["wall_time_s"] / steps
-                print(
-                    f"| {name} | {r} | {nodes} | {s['status']} | {s['iterations_mean']:.2f} | {part.get('fluid', 0):.4f} | "
-                    f"{part.get('wall', 0):.4f} | {s['time_in_master_s'] / steps:.4f} | {total:.4f} | {rss:.0f} |",
-                    flush=True,
-                )
-                if name == "projection" and 4000 <= nodes <= 120000:
-                    points.append((math.log(nodes), math.log(total)))
+        for r in LEVELS:
+            mesh = (4 * r, r, 10 * r)
+            nodes = tube_nodes(mesh)
+            scene = scene_with_mesh(folder, "tube-3d.toml", f"r{r}", mesh)
+            s, rss = run(scene, Path(folder) / f"run-{r}")
+            steps = max(s["steps"], 1)
+            part = {c["name"]: c["seconds"] / steps for c in s["time_in_components_s"]}
+            total = s["wall_time_s"] / steps
+            print(
+                f"| {r} | {nodes} | {s['status']} | {s['iterations_mean']:.2f} | {part.get('fluid', 0):.4f} | "
+                f"{part.get('wall', 0):.4f} | {s['time_in_master_s'] / steps:.4f} | {total:.4f} | {rss:.0f} |",
+                flush=True,
+            )
+            if 4000 <= nodes <= 120000:
+                points.append((math.log(nodes), math.log(total)))
     n = len(points)
     mx, my = sum(p[0] for p in points) / n, sum(p[1] for p in points) / n
     slope = sum((p[0] - mx) * (p[1] - my) for p in points) / sum((p[0] - mx) ** 2 for p in points)

@@ -32,12 +32,6 @@ def run_scene(scene, out, stop, sets=(), check=False):
     return json.loads(summary.read_text())
 
 
-# fluid-3d's monolithic kernel (scheme = 1) as the pressure-wave scenes need it: with
-# transient_tau = 1 its stabilization holds the 2ρ/Δt term, without which it damps and speeds
-# up pressure waves at small steps (docs/fsi-3d.md).
-MONOLITHIC = ["components.fluid.parameters.scheme=1", "components.fluid.parameters.transient_tau=1"]
-
-
 def tube_nodes(mesh):
     """The fluid nodes of a swept tube of (around, rings, along) cells."""
     around, rings, along = mesh

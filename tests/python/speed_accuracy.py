@@ -1,9 +1,9 @@
 """Speed against accuracy on the pressure-wave tube and on the thoracic aorta: each fidelity
-(1D; 3D coarse, medium, fine with the projection fluid, and the monolithic fluid on the coarser
-meshes) and coupling scheme, its error against a reference (outlet pressure and flow
-waveforms, wall displacement) against its wall time. The references are the finest runs of the
-mesh studies (docs/mesh-study.json, `cargo xtask bench --mesh-study`; 198k and 111k fluid
-nodes); a geometry without one (the tests') is compared with its own finest mesh.
+(1D; 3D coarse, medium, fine) and coupling scheme, its error against a reference (outlet
+pressure and flow waveforms, wall displacement) against its wall time. The references are the
+finest runs of the mesh studies (docs/mesh-study.json, `cargo xtask bench --mesh-study`; 198k
+and 111k fluid nodes); a geometry without one (the tests') is compared with its own finest
+mesh.
 
     python speed_accuracy.py OUT_DIR [tube|aorta ...]
     python speed_accuracy.py OUT_DIR --replot
@@ -24,7 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from bench_fsi_3d import MESHES  # noqa: E402
-from run_output import MONOLITHIC, ROOT, read_series, run_scene, scene_with_mesh  # noqa: E402
+from run_output import ROOT, read_series, run_scene, scene_with_mesh  # noqa: E402
 
 SCHEMES = {"serial IQN-ILS": [], "serial Aitken": ["coupling.acceleration=aitken"], "parallel IQN-ILS": ["coupling.mode=parallel"]}
 MESH_STUDY = ROOT / "docs" / "mesh-study.json"
@@ -44,9 +44,8 @@ def ring_mean(s):
 @dataclass
 class Geometry:
     """One chart row: the 1D and 3D scenes, the meshes (coarsest first), the time window, extra
-    `--set`s for the 3D runs, per quantity how to read it from a 1D and from a 3D run, the
-    meshes on which the monolithic fluid runs too (serial IQN-ILS), and the mesh study whose
-    finest run is the reference (None: the finest mesh here, serial IQN-ILS)."""
+    `--set`s for the 3D runs, per quantity how to read it from a 1D and from a 3D run, and the
+    mesh study whose finest run is the reference (None: the finest mesh here, serial IQN-ILS)."""
 
     title: str
     scene_1d: str
@@ -55,7 +54,6 @@ class Geometry:
     stop: float
     sets_3d: list
     quantities: dict  # name → (1D reader, 3D reader)
-    monolithic: list
     reference: object = None
 
 
@@ -66,7 +64,7 @@ TUBE = Geometry(
         "outlet flow": (column("fluid.outlet.flow"), column("fluid.outlet.flow")),
         "wall displacement at L/2": (column("wall.probe[3].displacement"), column("wall.probe[3].displacement")),
     },
-    ["coarse", "medium (the scene's)"], "tube",
+    "tube",
 )
 
 # The aorta scenes' step (1000 per cycle of 60/67 s); the master refuses a stop time that is
@@ -84,7 +82,7 @@ AORTA = Geometry(
         "descending outlet flow": (column("fluid4.outlet.flow"), column("fluid.outlet.flow")),
         "wall displacement, ring mean at 18.7 cm": (column("wall4.probe[2].displacement"), ring_mean),
     },
-    ["coarse (the CI mesh)", "medium"], "aorta",
+    "aorta",
 )
 
 GEOMETRIES = {"tube": TUBE, "aorta": AORTA}
@@ -98,17 +96,14 @@ def error(x, y):
 
 
 def run_cases(g, folder):
-    """Every (fidelity, scheme) of a geometry, 1D first, then the projection fluid's meshes
-    coarse to fine, then the monolithic fluid's:
+    """Every (fidelity, scheme) of a geometry, 1D first, then the 3D meshes coarse to fine:
     [(fidelity, scheme, (series, 0 for a 1D run or 1 for a 3D one), summary)]."""
-    models = [("1D", ROOT / "scenes" / g.scene_1d, [], 0, SCHEMES)]
+    models = [("1D", ROOT / "scenes" / g.scene_1d, [], 0)]
     scenes = {label: scene_with_mesh(folder, g.scene_3d, label, mesh) for label, mesh in g.meshes.items()}
-    models += [("3D " + label.split()[0], scenes[label], g.sets_3d, 1, SCHEMES) for label in g.meshes]
-    serial = {"serial IQN-ILS": []}
-    models += [("3D " + label.split()[0] + ", monolithic", scenes[label], g.sets_3d + MONOLITHIC, 1, serial) for label in g.monolithic]
+    models += [("3D " + label.split()[0], scenes[label], g.sets_3d, 1) for label in g.meshes]
     cases = []
-    for fidelity, scene, extra, dim, schemes in models:
-        for scheme, sets in schemes.items():
+    for fidelity, scene, extra, dim in models:
+        for scheme, sets in SCHEMES.items():
             out = folder / f"{fidelity}-{scheme}".replace(" ", "-")
             summary = run_scene(scene, out, g.stop, extra + sets)
             cases.append((fidelity, scheme, (read_series(out), dim), summary))
@@ -159,13 +154,13 @@ def table(row):
 
 def plot(rows, path):
     """One row of panels per geometry: error against wall time, a marker per scheme, a colour
-    per mesh (hollow: the monolithic fluid); the reference's wall time is a vertical line, runs
-    with no error (the reference itself) are dotted lines, runs that failed are listed."""
+    per mesh; the reference's wall time is a vertical line, runs with no error (the reference
+    itself) are dotted lines, runs that failed are listed."""
     width = max(len(row["quantities"]) for row in rows)
     fig, axes = plt.subplots(len(rows), width, figsize=(4 * width, 4.2 * len(rows)), squeeze=False)
     markers = {"serial IQN-ILS": "o", "serial Aitken": "s", "parallel IQN-ILS": "^"}
     for r, row in enumerate(rows):
-        meshes = list(dict.fromkeys(p["fidelity"].split(",")[0] for p in row["points"]))
+        meshes = list(dict.fromkeys(p["fidelity"] for p in row["points"]))
         colors = {f: f"C{3 if f == '1D' else k - 1}" for k, f in enumerate(meshes)}
         failed = [f"{p['fidelity']}, {p['scheme']}: {p['status']}" for p in row["points"] if p["status"] != "ok"]
         for k in range(width):
@@ -177,13 +172,12 @@ def plot(rows, path):
             for p in row["points"]:
                 if p["status"] != "ok":
                     continue
-                color = colors[p["fidelity"].split(",")[0]]
+                color = colors[p["fidelity"]]
                 label = f"{p['fidelity']}, {p['scheme']}"
                 if p["errors"][k] == 0:
                     ax.axvline(p["wall_time_s"], ls=":", color=color, label=label + " (no error: the reference)")
                 else:
-                    fill = "none" if "monolithic" in p["fidelity"] else color
-                    ax.loglog(p["wall_time_s"], p["errors"][k], markers[p["scheme"]], color=color, markerfacecolor=fill, label=label)
+                    ax.loglog(p["wall_time_s"], p["errors"][k], markers[p["scheme"]], color=color, label=label)
             ax.set_xscale("log")
             ax.set_title(f"{row['title'].split('(')[0].strip()}:\n{row['quantities'][k]}", fontsize=9)
             ax.set_xlabel("wall time (s)")
@@ -198,7 +192,7 @@ def plot(rows, path):
 
 def write(rows, out_dir):
     lines = ["# Speed against accuracy", "",
-             "Regenerate with `cargo xtask chart` (the runs, about 17 minutes, after `cargo xtask bench --mesh-study`, whose finest runs are the references); redraw the plot from `speed-accuracy.json` with "
+             "Regenerate with `cargo xtask chart` (the runs, about 12 minutes, after `cargo xtask bench --mesh-study`, whose finest runs are the references); redraw the plot from `speed-accuracy.json` with "
              "`python tests/python/speed_accuracy.py docs --replot`. `docs/choosing-a-model.md` reads it.", ""]
     for row in rows:
         lines += table(row)

@@ -32,8 +32,8 @@ def test_steps_alone_and_conserves_mass():
         fmu.enterInitializationMode()
         fmu.setInteger([vr["inlet_profile"]], [1])
         fmu.exitInitializationMode()
-        # 20 steps: past the start's transient (the projection fluid settles by step 20, the
-        # monolithic one by step 5), so that the drop is the steady flow's.
+        # 20 steps: past the start's transient (the fluid settles by step 20), so that the drop
+        # is the steady flow's.
         t, h = 0.0, 0.01
         for _ in range(20):
             fmu.setReal([vr["inlet.flow"], vr["outlet.pressure"]], [1.5, 100.0])

@@ -1,9 +1,8 @@
 """The chart command end to end on small meshes and short windows (the real runs, fewer and
 coarser): it writes its table, plot and data; for both geometries the 1D model and the coarser 3D mesh
-have finite, non-zero errors against the finer 3D mesh wherever their coupling converged, the
-other schemes on the finer mesh reach its solution, and the monolithic fluid on the coarser mesh
-runs beside the projection fluid. Both geometries take their own finer mesh as the reference
-(the chart proper takes the mesh studies' finest runs)."""
+have finite, non-zero errors against the finer 3D mesh wherever their coupling converged, and the
+other schemes on the finer mesh reach its solution. Both geometries take their own finer mesh as
+the reference (the chart proper takes the mesh studies' finest runs)."""
 
 import dataclasses
 import math
@@ -11,8 +10,8 @@ import math
 from speed_accuracy import AORTA, AORTA_STEP, SCHEMES, TUBE, main
 
 GEOMETRIES = {
-    "tube": dataclasses.replace(TUBE, meshes={"coarse": (8, 2, 10), "fine": (12, 3, 20)}, monolithic=["coarse"], reference=None),
-    "aorta": dataclasses.replace(AORTA, meshes={"coarse": (8, 2, 32), "fine": (12, 3, 48)}, stop=22 * AORTA_STEP, monolithic=["coarse"], reference=None),
+    "tube": dataclasses.replace(TUBE, meshes={"coarse": (8, 2, 10), "fine": (12, 3, 20)}, reference=None),
+    "aorta": dataclasses.replace(AORTA, meshes={"coarse": (8, 2, 32), "fine": (12, 3, 48)}, stop=22 * AORTA_STEP, reference=None),
 }
 
 
@@ -23,10 +22,7 @@ def test_the_chart_command_writes_its_table_and_plot(tmp_path):
     assert len(sections) == 2
     for section, g in zip(sections, GEOMETRIES.values()):
         rows = [line.split("|") for line in section.splitlines() if line.startswith("| 1D") or line.startswith("| 3D")]
-        assert len(rows) == 3 * len(SCHEMES) + 1  # 1D and both meshes, each with every scheme; the monolithic fluid
-        monolithic = rows.pop()
-        assert monolithic[1].strip() == "3D coarse, monolithic" and monolithic[3].strip() == "ok", monolithic
-        assert all(0 < float(e) < 3 for e in monolithic[6 : 6 + len(g.quantities)]), monolithic
+        assert len(rows) == 3 * len(SCHEMES)  # 1D and both meshes, each with every scheme
         reference = 2 * len(SCHEMES)  # the finer mesh, serial IQN-ILS
         for k in [0, len(SCHEMES), reference]:
             assert rows[k][2].strip() == "serial IQN-ILS" and rows[k][3].strip() == "ok", rows[k]  # serial IQN-ILS converges

@@ -52,8 +52,8 @@ enum Task {
     /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
     Stability,
     /// The speed-versus-accuracy chart of the pressure-wave tube and the aorta (1D, 3D coarse
-    /// to fine, each coupling scheme, and the monolithic fluid on the coarser meshes) against
-    /// the mesh study's finest runs: docs/speed-accuracy.{md,png,json}, about 17 minutes.
+    /// to fine, each coupling scheme) against the mesh study's finest runs:
+    /// docs/speed-accuracy.{md,png,json}, about 12 minutes.
     Chart,
     /// Run scenes/aorta.toml and scenes/aorta-nosupport.toml (3 cycles each, about 5 minutes
     /// each on 2 cores) into runs/, then write docs/aorta-results.md and its plots.
