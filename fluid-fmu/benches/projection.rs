@@ -39,7 +39,7 @@ fn tube(rings: usize) -> (TubeMesh, Boundaries) {
 }
 
 fn params() -> NsParams {
-    NsParams { rho: 1.0, mu: 0.03, backflow: 0.2, transient_tau: true }
+    NsParams { rho: 1.0, mu: 0.03, backflow: 0.2 }
 }
 
 struct Row {

@@ -16,9 +16,8 @@ use mesh::tube::TubeMesh;
 use mesh::vtu::{self, Cells, Field, Snapshots};
 
 use crate::inlet_profile::{InletProfile, Profile};
-use crate::kernel_3d::Kernel3d;
 use crate::projection::Projection;
-use crate::three_d::{Boundaries, NavierStokes, NsParams, NsState, Point};
+use crate::three_d::{Boundaries, NsParams, NsState, Point};
 use linalg::solve::SpdBackend;
 
 /// What the inlet takes: a flow (Dirichlet, with a profile) or a mean pressure (traction).
@@ -78,8 +77,6 @@ pub struct Vars {
     rho: RealVar,
     mu: RealVar,
     backflow: RealVar,
-    transient_tau: IntegerVar,
-    scheme: IntegerVar,
     pressure_solver: IntegerVar,
     profile: IntegerVar,
     womersley_frequency: RealVar,
@@ -99,14 +96,14 @@ pub struct Fluid3dState {
 
 pub struct Fluid3dFmu {
     mesh: TubeMesh,
-    ns: Kernel3d,
+    ns: Projection,
     /// The inlet's profile when it takes a flow.
     inlet: Option<InletProfile>,
     /// Velocities given on the Dirichlet nodes at the end of the step: the wall nodes, then
     /// the inlet's others.
     given: Vec<Point>,
-    /// The same at the start of the step for the wall nodes (the projection's velocity step
-    /// is explicit in the wall), at the end for the inlet's.
+    /// The same at the start of the step for the wall nodes (the velocity step is explicit in
+    /// the wall), at the end for the inlet's.
     explicit: Vec<Point>,
     /// Mean pressures on the traction boundaries: the outlet, a pressure inlet, the ports.
     pressures: Vec<f64>,
@@ -125,7 +122,7 @@ impl Fluid3dFmu {
     fn write_all_outputs(&self, v: &Vars, io: &mut Io) {
         let force = io.slice_mut(v.wall_force);
         for (k, d) in self.wall_dirichlet.iter().enumerate() {
-            let r = d.map_or([0.0; 3], |d| self.ns.state().reaction[d]);
+            let r = d.map_or([0.0; 3], |d| self.ns.state.reaction[d]);
             for c in 0..3 {
                 force[3 * k + c] = -r[c];
             }
@@ -143,7 +140,7 @@ impl Fluid3dFmu {
             let section = &self.probe_sections[k];
             io.set(v.probe_pressure[k], self.ns.mean_pressure(section));
             io.set(v.probe_flow[k], self.ns.flux(section));
-            let u = self.ns.state().u[self.mesh.centre_node(slice)];
+            let u = self.ns.state.u[self.mesh.centre_node(slice)];
             let t = self.mesh.slices[slice].tangent;
             io.set(v.probe_velocity[k], u[0] * t[0] + u[1] * t[1] + u[2] * t[2]);
         }
@@ -151,7 +148,7 @@ impl Fluid3dFmu {
 
     fn snapshot(&self, k: u64) -> Result<(), ModelError> {
         let n = self.mesh.nodes.len();
-        let state = self.ns.state();
+        let state = &self.ns.state;
         let velocity: Vec<f64> = state.u.iter().flatten().copied().collect();
         let mut force = vec![0.0; 3 * n];
         for (&i, d) in self.mesh.wall_nodes.iter().zip(&self.wall_dirichlet) {
@@ -192,14 +189,9 @@ impl Model for Fluid3dFmu {
         "<p>Incompressible Navier&ndash;Stokes, <code>&rho;(&part;u/&part;t + u&middot;&nabla;u) &minus; &mu;&Delta;u + &nabla;p = 0</code>, \
          <code>&nabla;&middot;u = 0</code>, on a fixed tetrahedral mesh of a tube (the coupled momentum method's fluid: \
          small wall displacements, the wall velocity imposed on the wall nodes).</p>\
-         <p><code>scheme</code> = 0 (the default): incremental pressure correction, P1&ndash;P1, BDF2, SUPG and a consistent pressure \
-         stabilization, every linear solve O(n) (BiCGSTAB for the velocity, conjugate gradients with algebraic multigrid or a sparse Cholesky \
+         <p>Incremental pressure correction, P1&ndash;P1, BDF2, SUPG and a consistent pressure stabilization, every linear solve O(n) (BiCGSTAB for the velocity, conjugate gradients with algebraic multigrid or a sparse Cholesky \
          for the pressure). The velocity step takes the wall velocity at the start of the step, the pressure step the one at its end: a step \
          repeated from the same state, as in coupling subiterations, redoes only the pressure step.</p>\
-         <p><code>scheme</code> = 1: P1&ndash;P1 with PSPG and SUPG stabilization, BDF2 in time with the convecting velocity extrapolated, \
-         one sparse LU per step (the symbolic factorization computed once; a step repeated from the same state only solves). \
-         With <code>transient_tau</code> = 1 the stabilization parameter holds the 2&rho;/&Delta;t term: first order in time, but needed for \
-         pressure waves at small steps, which the large &tau; &asymp; h<sup>2</sup>/(12&mu;) otherwise damps and speeds up.</p>\
          <p>Inlet: the flow <code>inlet.flow</code> with a flat (0), parabolic (1) or Womersley (2) profile, scaled so that the discrete \
          flux is exactly the flow. The Womersley profile is that of <code>womersley_mean</code> plus one harmonic of frequency \
          <code>womersley_frequency</code>, whose phase comes from <code>inlet.flow</code> and <code>inlet.flow_rate</code>.</p>\
@@ -256,9 +248,7 @@ impl Model for Fluid3dFmu {
             rho: t.parameter("rho", "g/cm3", 1.06, Range::POSITIVE, "Blood density"),
             mu: t.parameter("mu", "P", 0.04, Range::POSITIVE, "Blood viscosity"),
             backflow: t.parameter("backflow", "", 0.2, Range::closed(0.0, 1.0), "Backflow stabilization coefficient beta at the outlet"),
-            transient_tau: t.integer_parameter("transient_tau", 0, 0, 1, "Monolithic scheme only. 1: the stabilization parameter tau holds the 2 rho/dt term (first order in time; for pressure waves at small steps)"),
-            scheme: t.integer_parameter("scheme", 0, 0, 1, "0: projection (incremental pressure correction, O(n) solves, semi-implicit in the wall); 1: stabilized monolithic (one sparse LU per step, small meshes only)"),
-            pressure_solver: t.integer_parameter("pressure_solver", 0, 0, 1, "Projection scheme: 0 = conjugate gradient with algebraic multigrid, 1 = sparse Cholesky factored once"),
+            pressure_solver: t.integer_parameter("pressure_solver", 0, 0, 1, "0 = conjugate gradient with algebraic multigrid, 1 = sparse Cholesky factored once"),
             profile: t.integer_parameter("inlet_profile", 1, 0, 2, "Inlet profile: 0 flat, 1 parabolic, 2 Womersley"),
             womersley_frequency: t.parameter("womersley_frequency", "1/s", 1.0, Range::POSITIVE, "Frequency of the flow's harmonic (inlet_profile = 2)"),
             womersley_mean: t.parameter("womersley_mean", "cm3/s", 0.0, Range::ANY, "Mean of the inlet flow (inlet_profile = 2)"),
@@ -302,19 +292,14 @@ impl Model for Fluid3dFmu {
         for triangles in &ports.triangles {
             boundaries.traction.push(triangles.iter().map(|&t| mesh.wall[t]).collect());
         }
-        let params = NsParams { rho, mu, backflow: io.get(v.backflow), transient_tau: io.integer(v.transient_tau) == 1 };
-        let mut ns = match io.integer(v.scheme) {
-            0 => {
-                let backend = if io.integer(v.pressure_solver) == 1 { SpdBackend::Cholesky } else { SpdBackend::AmgCg };
-                Kernel3d::Projection(Box::new(Projection::new(params, backend, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?))
-            }
-            _ => Kernel3d::Monolithic(Box::new(NavierStokes::new(params, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?)),
-        };
+        let params = NsParams { rho, mu, backflow: io.get(v.backflow) };
+        let backend = if io.integer(v.pressure_solver) == 1 { SpdBackend::Cholesky } else { SpdBackend::AmgCg };
+        let mut ns = Projection::new(params, backend, mesh.nodes.clone(), mesh.tets.clone(), boundaries).map_err(ModelError::Numerical)?;
         // At rest under a uniform pressure p the consistent force on a Dirichlet node is
         // p ∫ φ n over its Dirichlet faces (the traction faces' load cancels the rest): the
         // initial reactions, so that the wall's first step starts in equilibrium with it.
         let p = io.get(v.initial_pressure);
-        ns.state_mut().p.iter_mut().for_each(|x| *x = p);
+        ns.state.p.iter_mut().for_each(|x| *x = p);
         let walls_and_inlet = mesh.wall.iter().zip(&ports.in_port).filter(|(_, &port)| !port).map(|(t, _)| t).chain(if inlet.is_some() { mesh.inlet.iter() } else { [].iter() });
         let mut position = vec![usize::MAX; mesh.nodes.len()];
         ns.dirichlet_nodes().iter().enumerate().for_each(|(d, &i)| position[i] = d);
@@ -322,7 +307,7 @@ impl Model for Fluid3dFmu {
             let av = crate::three_d::element::area_vector(t.map(|i| mesh.nodes[i]));
             for &i in t {
                 if position[i] != usize::MAX {
-                    (0..3).for_each(|c| ns.state_mut().reaction[position[i]][c] -= p * av[c] / 3.0);
+                    (0..3).for_each(|c| ns.state.reaction[position[i]][c] -= p * av[c] / 3.0);
                 }
             }
         }
@@ -333,7 +318,7 @@ impl Model for Fluid3dFmu {
             let per_slice = mesh.per_slice();
             for (k, slice) in mesh.slices.iter().enumerate() {
                 for (&i, &speed) in inlet.nodes.iter().zip(&speeds) {
-                    ns.state_mut().u[k * per_slice + i] = slice.tangent.map(|d| d * speed);
+                    ns.state.u[k * per_slice + i] = slice.tangent.map(|d| d * speed);
                 }
             }
         }
@@ -396,16 +381,16 @@ impl Model for Fluid3dFmu {
     }
 
     fn save(&self) -> Fluid3dState {
-        Fluid3dState { ns: self.ns.state().clone(), snapshots: self.snapshots.written }
+        Fluid3dState { ns: self.ns.state.clone(), snapshots: self.snapshots.written }
     }
 
     fn check_state(&self, s: &Fluid3dState) -> Result<(), ModelError> {
-        let (now, ns) = (self.ns.state(), &s.ns);
+        let (now, ns) = (&self.ns.state, &s.ns);
         check_state_vector("u", ns.u.as_flattened(), 3 * now.u.len())?;
         check_state_vector("u_old", ns.u_old.as_flattened(), 3 * now.u_old.len())?;
         check_state_vector("p", &ns.p, now.p.len())?;
         check_state_vector("reaction", ns.reaction.as_flattened(), 3 * now.reaction.len())?;
-        // A state without flows (the monolithic scheme's, or an older one) starts them afresh.
+        // A state saved before flows were kept has none: the step starts them afresh.
         if !ns.flows.is_empty() {
             check_state_vector("flows", &ns.flows, now.flows.len())?;
         }
@@ -416,7 +401,7 @@ impl Model for Fluid3dFmu {
     }
 
     fn restore(&mut self, s: &Fluid3dState) {
-        self.ns.state_mut().clone_from(&s.ns);
+        self.ns.state.clone_from(&s.ns);
         self.snapshots.written = s.snapshots;
     }
 

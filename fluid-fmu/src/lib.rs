@@ -1,11 +1,11 @@
 //! Blood flow. The 1D model (`one_d`) pairs with the ring wall for straight vessels; its FMI
-//! adapter is in `fmu`. The 3D model (`three_d`, with `inlet_profile`) is Navier–Stokes on a
-//! tube mesh; its adapter is `fmu_3d`.
+//! adapter is in `fmu`. The 3D model is Navier–Stokes on a tube mesh: the kernel `projection`,
+//! what its parts share in `three_d`, the inlet profiles in `inlet_profile`; its adapter is
+//! `fmu_3d`.
 
 pub mod fmu;
 pub mod fmu_3d;
 pub mod inlet_profile;
-pub mod kernel_3d;
 pub mod one_d;
 pub mod projection;
 pub mod three_d;

@@ -40,17 +40,15 @@ fn the_3d_wave_travels_at_the_tube_speed_and_the_wall_sweeps_the_fluid_volume() 
     eprintln!("tube-3d: wave speed {c3:.1} cm/s; the 1D model on the same tube {c1:.1} cm/s ({:+.2}%)", 100.0 * (c3 / c1 - 1.0));
     assert!(c3 > 548.0 * 0.95 && c3 < 574.0 * 1.05, "wave speed {c3} cm/s outside 5% of 548-574");
     assert!((c3 / c1 - 1.0).abs() < 0.05, "3D {c3} against 1D {c1}");
-    // Measured 565.5 (the projection fluid; the monolithic one gave 557.5): pinned to 1%, so
-    // that a change to either solver shows.
+    // Measured 565.5: pinned to 1%, so that a change to the fluid or the wall shows.
     assert!((c3 / 565.5 - 1.0).abs() < 0.01, "{c3}");
 
     let mismatch = volume_mismatch(&dir);
     eprintln!("tube-3d: fluid volume change against the wall's swept volume: {mismatch:.2e}");
-    // Measured 2.22e-7 (the monolithic fluid: 1.9e-7).
+    // Measured 2.22e-7.
     assert!(mismatch < 1e-6, "{mismatch}");
 
-    // IQN-ILS, 8 steps reused: measured 890 iterations over 100 steps (the monolithic fluid:
-    // 949).
+    // IQN-ILS, 8 steps reused: measured 890 iterations over 100 steps.
     let s = summary(&dir);
     assert_eq!(s["steps"], 100);
     let total = s["iterations_total"].as_u64().unwrap();
@@ -69,9 +67,8 @@ fn tissue_support_speeds_up_the_3d_wave() {
     let c1 = wave_speed(&dir1);
     let law = 574.17 * (1.0 + 1e6 * (1.0 - 0.09) * 0.25 / 3e5_f64).sqrt();
     eprintln!("tube-3d-supported: wave speed {c3:.1} cm/s; 1D {c1:.1}; tube law {law:.1} ({:+.2}%, {:+.2}%)", 100.0 * (c3 / c1 - 1.0), 100.0 * (c3 / law - 1.0));
-    // Measured 697.8, 6.9% below 1D and 8.4% below the tube law (the monolithic fluid: 702.9):
-    // the short pulse (about 2.7R long) is dispersed by the radial inertia of the blood,
-    // which the 1D model has not.
+    // Measured 697.8, 6.9% below 1D and 8.4% below the tube law: the short pulse (about 2.7R
+    // long) is dispersed by the radial inertia of the blood, which the 1D model has not.
     assert!((c3 / 697.8 - 1.0).abs() < 0.01, "{c3}");
     assert!(c3 < c1 && c3 > 0.9 * law, "{c3} against 1D {c1} and the tube law {law}");
     assert!(volume_mismatch(&dir) < 1e-6);
@@ -93,8 +90,7 @@ fn iqn_ils_needs_fewer_iterations_than_aitken_and_explicit_coupling_diverges() {
         mean.push(m);
     }
     assert!(mean[0] < mean[1], "IQN-ILS {} against Aitken {}", mean[0], mean[1]);
-    // Measured: IQN-ILS 9.73, Aitken 49.70 (first ω = 0.05; the monolithic fluid: 9.5 and
-    // 50.1).
+    // Measured: IQN-ILS 9.73, Aitken 49.70 (first ω = 0.05).
     assert!((9.0..10.5).contains(&mean[0]), "IQN-ILS {}", mean[0]);
     assert!((45.0..55.0).contains(&mean[1]), "Aitken {}", mean[1]);
 

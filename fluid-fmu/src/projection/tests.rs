@@ -13,11 +13,11 @@ fn flow_driven(m: &TubeMesh, inlet: &InletProfile, backend: SpdBackend, params: 
     Projection::new(params, backend, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet, traction: vec![m.outlet.clone()], ..Default::default() }).unwrap()
 }
 
-/// Steady Poiseuille flow, the exact parabola at the inlet's nodes (as the monolithic
-/// kernel's test): relative errors of the pressure gradient between L/4 and 3L/4, of the
-/// centreline velocity at mid-length, and of the mid-section's flow, against 8μQ/(πR⁴),
-/// 2Q/(πR²) and Q, with Q the flow the inlet's nodal profile carries. The section is a
-/// polygon, so the closed form itself is off by O((2π/around)²).
+/// Steady Poiseuille flow, the exact parabola at the inlet's nodes: relative errors of the
+/// pressure gradient between L/4 and 3L/4, of the centreline velocity at mid-length, and of
+/// the mid-section's flow, against 8μQ/(πR⁴), 2Q/(πR²) and Q, with Q the flow the inlet's
+/// nodal profile carries. The section is a polygon, so the closed form itself is off by
+/// O((2π/around)²).
 fn poiseuille(spec: &TubeSpec, backend: SpdBackend) -> (f64, f64, f64) {
     let r = spec.radius;
     let m = TubeMesh::sweep(&Centreline::straight(2.0), spec).unwrap();
@@ -247,4 +247,41 @@ fn a_flow_started_at_large_steps_settles_to_poiseuille() {
     eprintln!("flow-driven start: inlet pressure drop {:.3} at the end (Poiseuille {poiseuille:.3}), spread over the last 10 steps {spread:.2e}", drop[29]);
     assert!(spread < 0.05 * poiseuille, "{drop:?}");
     assert!((drop[29] / poiseuille - 1.0).abs() < 0.1, "{drop:?}");
+}
+
+#[test]
+fn the_nodal_wall_force_of_a_shear_flow_is_its_traction_integrated_against_each_basis_function() {
+    // u = (0, 0, γx), p = p0 solves Navier–Stokes exactly and is linear, so P1 holds it
+    // exactly: each wall node's force is ∫ (p0 n − μ ∇u n) φ_a over the wall, by triangle.
+    // Flow enters through parts of both ends, where backflow stabilization would change the
+    // traction; it is off here.
+    let spec = TubeSpec { radius: 0.5, around: 12, rings: 3, along: 8 };
+    let m = TubeMesh::sweep(&Centreline::straight(2.0), &spec).unwrap();
+    let (gamma, p0) = (50.0, 2.0e3);
+    let field = |p: Point| [0.0, 0.0, gamma * p[0]];
+    let no_backflow = NsParams { backflow: 0.0, ..params() };
+    let mut ns = Projection::new(no_backflow, SpdBackend::AmgCg, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet: m.wall_nodes.clone(), traction: vec![m.inlet.clone(), m.outlet.clone()], ..Default::default() }).unwrap();
+    for (i, p) in m.nodes.iter().enumerate() {
+        ns.state.u[i] = field(*p);
+        ns.state.u_old[i] = field(*p);
+        ns.state.p[i] = p0;
+    }
+    ns.state.dt_old = Some(1e-3);
+    let given: Vec<Point> = m.wall_nodes.iter().map(|&i| field(m.nodes[i])).collect();
+    ns.step(1e-3, &given, &given, &[p0, p0]).unwrap();
+    let mut expected = vec![[0.0; 3]; m.nodes.len()];
+    for t in &m.wall {
+        let av = area_vector(t.map(|i| m.nodes[i]));
+        // (p0 n − μ (∇u) n) A = p0 av − μ γ av_x e_z.
+        let force = [p0 * av[0], p0 * av[1], p0 * av[2] - MU * gamma * av[0]];
+        for &i in t {
+            for c in 0..3 {
+                expected[i][c] += force[c] / 3.0;
+            }
+        }
+    }
+    let scale = expected.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs()));
+    let error = m.wall_nodes.iter().enumerate().map(|(d, &i)| (0..3).map(|c| (-ns.state.reaction[d][c] - expected[i][c]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max) / scale;
+    eprintln!("projection, shear flow: max nodal wall-force error {error:.2e} of the largest");
+    assert!(error < 1e-8, "{error}");
 }

@@ -16,9 +16,7 @@ impl Projection {
             *r = [0.0; 3];
         }
         let rho = self.params.rho;
-        // SUPG's τ always holds the transient term: its residual (inertia, convection, ∇pⁿ)
-        // is consistent, so τ ∝ Δt costs no order in time.
-        let c = StepCoefficients { rho, mu: self.params.mu, dt, a0, transient_tau: true };
+        let c = StepCoefficients { rho, mu: self.params.mu, dt, a0 };
         for (e, t) in self.tets.iter().enumerate() {
             let tet = &self.geometry[e];
             let es = ElementState::new(tet, t.map(|i| self.convection[i]), &c);

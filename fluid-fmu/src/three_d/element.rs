@@ -1,4 +1,5 @@
-//! Element geometry and the stabilized P1–P1 element terms.
+//! Element geometry, and the SUPG-stabilized P1 element terms of the momentum equation (the
+//! projection's velocity step).
 
 pub type Point = [f64; 3];
 
@@ -49,30 +50,22 @@ pub struct StepCoefficients {
     pub dt: f64,
     /// ∂u/∂t ≈ a0 u/dt − history.
     pub a0: f64,
-    /// Whether τ holds the 2ρ/Δt term.
-    pub transient_tau: bool,
 }
 
 /// The element terms of node pair (a, b), with the convecting velocity of the element:
 ///
 /// - `k`: velocity–velocity, the same for each component (mass, viscosity, convection,
 ///   SUPG): ρa0/Δt (φ_b, φ_a) + μ(∇φ_b, ∇φ_a) + ρ(u*·∇φ_b, φ_a) + τ(ρa0/Δt φ_b + ρ ū·∇φ_b, ū·∇φ_a);
-/// - `g[c]`: pressure in momentum row c: −(φ_b, ∂φ_a/∂x_c) + τ(∂φ_b/∂x_c, ū·∇φ_a);
-/// - `d[c]`: velocity component c in the continuity row: (∂φ_b/∂x_c, φ_a) + PSPG;
-/// - `s`: pressure–pressure (PSPG): τ(∇φ_b, ∇φ_a).
+/// - `g[c]`: pressure in momentum row c: −(φ_b, ∂φ_a/∂x_c) + τ(∂φ_b/∂x_c, ū·∇φ_a).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PairTerms {
     pub k: f64,
     pub g: [f64; 3],
-    pub d: [f64; 3],
-    pub s: f64,
 }
 
 /// Per element, what the pair terms and the right-hand side need.
 pub struct ElementState {
     pub tau: f64,
-    /// Mean convecting velocity.
-    pub mean: Point,
     /// (V/20)(Σ u* + u*_a) for each local node: ∫ u* φ_a.
     pub weighted: [Point; 4],
     /// ū·∇φ_a.
@@ -84,15 +77,13 @@ impl ElementState {
         let mean: Point = [0, 1, 2].map(|i| (conv[0][i] + conv[1][i] + conv[2][i] + conv[3][i]) / 4.0);
         let speed = dot(mean, mean).sqrt();
         let h = tet.size;
-        // The 2ρ/Δt term is optional: with it τ ∝ Δt at small steps and the stabilization is
-        // first order in time; without it, τ ≈ h²/(12μ) is large at small steps and the
-        // stabilization's inconsistency damps and speeds up pressure waves.
-        let transient = if c.transient_tau { (2.0 * c.rho / c.dt).powi(2) } else { 0.0 };
-        let tau = (transient + (2.0 * c.rho * speed / h).powi(2) + (12.0 * c.mu / (h * h)).powi(2)).powf(-0.5);
+        // τ holds the transient term 2ρ/Δt: SUPG's residual (inertia, convection, ∇pⁿ) is
+        // consistent, so τ ∝ Δt costs no order in time.
+        let tau = ((2.0 * c.rho / c.dt).powi(2) + (2.0 * c.rho * speed / h).powi(2) + (12.0 * c.mu / (h * h)).powi(2)).powf(-0.5);
         let v20 = tet.volume / 20.0;
         let weighted = [0, 1, 2, 3].map(|a| [0, 1, 2].map(|i| v20 * (4.0 * mean[i] + conv[a][i])));
         let streamline = [0, 1, 2, 3].map(|a| dot(mean, tet.grad[a]));
-        ElementState { tau, mean, weighted, streamline }
+        ElementState { tau, weighted, streamline }
     }
 
     pub fn pair(&self, tet: &Tet, c: &StepCoefficients, a: usize, b: usize) -> PairTerms {
@@ -103,8 +94,7 @@ impl ElementState {
         let (sa, sb) = (self.streamline[a], self.streamline[b]);
         let k = inertia * mass + c.mu * v * dot(ga, gb) + c.rho * dot(self.weighted[a], gb) + tau * (inertia * v / 4.0 * sa + c.rho * v * sb * sa);
         let g = [0, 1, 2].map(|i| -v / 4.0 * ga[i] + tau * v * gb[i] * sa);
-        let d = [0, 1, 2].map(|i| v / 4.0 * gb[i] + tau * (inertia * v / 4.0 * ga[i] + c.rho * v * sb * ga[i]));
-        PairTerms { k, g, d, s: tau * v * dot(ga, gb) }
+        PairTerms { k, g }
     }
 }
 

@@ -1,5 +1,5 @@
-//! What the two 3D kernels' tests share: the blood of the closed-form cases and the radius of
-//! a tube mesh's node.
+//! For the 3D fluid's tests: the blood of the closed-form cases and the radius of a tube
+//! mesh's node.
 
 use super::NsParams;
 use mesh::tube::TubeMesh;
@@ -8,7 +8,7 @@ pub const MU: f64 = 0.04;
 pub const RHO: f64 = 1.06;
 
 pub fn params() -> NsParams {
-    NsParams { rho: RHO, mu: MU, backflow: 0.2, transient_tau: false }
+    NsParams { rho: RHO, mu: MU, backflow: 0.2 }
 }
 
 /// Radial distance of a node from its slice's centre.
