@@ -78,6 +78,7 @@ pub struct Vars {
     mu: RealVar,
     backflow: RealVar,
     pressure_solver: IntegerVar,
+    wall_extrapolation: IntegerVar,
     profile: IntegerVar,
     womersley_frequency: RealVar,
     womersley_mean: RealVar,
@@ -190,7 +191,7 @@ impl Model for Fluid3dFmu {
          <code>&nabla;&middot;u = 0</code>, on a fixed tetrahedral mesh of a tube (the coupled momentum method's fluid: \
          small wall displacements, the wall velocity imposed on the wall nodes).</p>\
          <p>Incremental pressure correction, P1&ndash;P1, BDF2, SUPG and a consistent pressure stabilization, every linear solve O(n) (BiCGSTAB for the velocity, conjugate gradients with algebraic multigrid or a sparse Cholesky \
-         for the pressure). The velocity step takes the wall velocity at the start of the step, the pressure step the one at its end: a step \
+         for the pressure). The velocity step takes the wall velocity at the start of the step (with <code>wall_extrapolation</code> = 1, extrapolated to its end from the last two), the pressure step the one at its end: a step \
          repeated from the same state, as in coupling subiterations, redoes only the pressure step.</p>\
          <p>Inlet: the flow <code>inlet.flow</code> with a flat (0), parabolic (1) or Womersley (2) profile, scaled so that the discrete \
          flux is exactly the flow. The Womersley profile is that of <code>womersley_mean</code> plus one harmonic of frequency \
@@ -249,6 +250,13 @@ impl Model for Fluid3dFmu {
             mu: t.parameter("mu", "P", 0.04, Range::POSITIVE, "Blood viscosity"),
             backflow: t.parameter("backflow", "", 0.2, Range::closed(0.0, 1.0), "Backflow stabilization coefficient beta at the outlet"),
             pressure_solver: t.integer_parameter("pressure_solver", 0, 0, 1, "0 = conjugate gradient with algebraic multigrid, 1 = sparse Cholesky factored once"),
+            wall_extrapolation: t.integer_parameter(
+                "wall_extrapolation",
+                0,
+                0,
+                1,
+                "Wall velocity of the velocity step: 0 = at the start of the step (first order); 1 = extrapolated to its end from the last two steps (second order; docs/fluid-3d.md)",
+            ),
             profile: t.integer_parameter("inlet_profile", 1, 0, 2, "Inlet profile: 0 flat, 1 parabolic, 2 Womersley"),
             womersley_frequency: t.parameter("womersley_frequency", "1/s", 1.0, Range::POSITIVE, "Frequency of the flow's harmonic (inlet_profile = 2)"),
             womersley_mean: t.parameter("womersley_mean", "cm3/s", 0.0, Range::ANY, "Mean of the inlet flow (inlet_profile = 2)"),
@@ -359,6 +367,14 @@ impl Model for Fluid3dFmu {
             if let Some(d) = *d {
                 self.given[d] = [0, 1, 2].map(|c| io.input_at(v.wall_velocity.at(3 * k + c), h));
                 self.explicit[d] = [0, 1, 2].map(|c| io.get(v.wall_velocity.at(3 * k + c)));
+            }
+        }
+        // The wall's last two velocities are the state's on its Dirichlet nodes (a restored
+        // state brings its own), so that a repeated step still reuses the velocity step.
+        if let (1, Some(old)) = (io.integer(v.wall_extrapolation), self.ns.state.dt_old) {
+            let (w, s) = (h / old, &self.ns.state);
+            for (d, &i) in self.ns.dirichlet_nodes()[..self.walls].iter().enumerate() {
+                self.explicit[d] = [0, 1, 2].map(|c| (1.0 + w) * s.u[i][c] - w * s.u_old[i][c]);
             }
         }
         let n = self.walls;

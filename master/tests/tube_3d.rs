@@ -55,6 +55,26 @@ fn the_3d_wave_travels_at_the_tube_speed_and_the_wall_sweeps_the_fluid_volume() 
     assert!((850..=940).contains(&total), "IQN-ILS: {total} iterations");
 }
 
+/// With the wall velocity of the velocity step extrapolated (second order) instead of lagged,
+/// the wave stays in the band, the volumes still agree, and the coupling is no harder.
+#[test]
+fn the_extrapolated_wall_velocity_keeps_the_wave_and_the_volume() {
+    let dir = scratch("tube-3d-extrapolated");
+    let out = run(&scene("tube-3d"), &dir, &["--set", "components.fluid.parameters.wall_extrapolation=1"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let c = wave_speed(&dir);
+    let mismatch = volume_mismatch(&dir);
+    let total = summary(&dir)["iterations_total"].as_u64().unwrap();
+    eprintln!("tube-3d, extrapolated wall velocity: wave speed {c:.1} cm/s, volume mismatch {mismatch:.2e}, {total} iterations");
+    assert!(c > 548.0 && c < 574.0, "wave speed {c} cm/s outside 548-574");
+    // Measured 557.0 (565.5 lagged): pinned to 1%.
+    assert!((c / 557.0 - 1.0).abs() < 0.01, "{c}");
+    // Measured 2.19e-7.
+    assert!(mismatch < 1e-6, "{mismatch}");
+    // Measured 900 over 100 steps (890 lagged).
+    assert!((860..=940).contains(&total), "IQN-ILS: {total} iterations");
+}
+
 #[test]
 fn tissue_support_speeds_up_the_3d_wave() {
     let dir = scratch("tube-3d-supported");
