@@ -363,18 +363,16 @@ impl Model for Fluid3dFmu {
 
     fn do_step(&mut self, v: &Vars, io: &mut Io, step: Step) -> Result<(), ModelError> {
         let h = step.h;
+        // Extrapolated from the state's last two wall velocities (a restored state brings its
+        // own), so that a repeated step still reuses the velocity step.
+        let extrapolate = io.integer(v.wall_extrapolation) == 1;
         for (k, d) in self.wall_dirichlet.iter().enumerate() {
             if let Some(d) = *d {
                 self.given[d] = [0, 1, 2].map(|c| io.input_at(v.wall_velocity.at(3 * k + c), h));
-                self.explicit[d] = [0, 1, 2].map(|c| io.get(v.wall_velocity.at(3 * k + c)));
-            }
-        }
-        // The wall's last two velocities are the state's on its Dirichlet nodes (a restored
-        // state brings its own), so that a repeated step still reuses the velocity step.
-        if let (1, Some(old)) = (io.integer(v.wall_extrapolation), self.ns.state.dt_old) {
-            let (w, s) = (h / old, &self.ns.state);
-            for (d, &i) in self.ns.dirichlet_nodes()[..self.walls].iter().enumerate() {
-                self.explicit[d] = [0, 1, 2].map(|c| (1.0 + w) * s.u[i][c] - w * s.u_old[i][c]);
+                self.explicit[d] = match extrapolate {
+                    true => self.ns.extrapolated_velocity(h, self.ns.dirichlet_nodes()[d]),
+                    false => [0, 1, 2].map(|c| io.get(v.wall_velocity.at(3 * k + c))),
+                };
             }
         }
         let n = self.walls;

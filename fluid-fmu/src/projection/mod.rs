@@ -303,12 +303,12 @@ impl Projection {
         }
         // A state from before flows were kept (or set by hand) starts them afresh.
         self.state.flows.resize(self.traction.len(), 0.0);
-        let (a0, a1, a2, w) = match self.state.dt_old {
+        let (a0, a1, a2) = match self.state.dt_old {
             Some(old) => {
                 let w = dt / old;
-                ((1.0 + 2.0 * w) / (1.0 + w), 1.0 + w, w * w / (1.0 + w), w)
+                ((1.0 + 2.0 * w) / (1.0 + w), 1.0 + w, w * w / (1.0 + w))
             }
-            None => (1.0, 1.0, 0.0, 0.0),
+            None => (1.0, 1.0, 0.0),
         };
         let clock = std::time::Instant::now();
         if self.pressure_key != Some((dt, a0)) {
@@ -324,10 +324,12 @@ impl Projection {
             // Step 1 overwrites what a cached step would reuse: the cache is valid again only
             // once it succeeds.
             self.cached = None;
+            for i in 0..self.nodes.len() {
+                self.convection[i] = self.extrapolated_velocity(dt, i);
+            }
             let s = &self.state;
             for i in 0..self.nodes.len() {
                 for c in 0..3 {
-                    self.convection[i][c] = (1.0 + w) * s.u[i][c] - w * s.u_old[i][c];
                     self.history[i][c] = (a1 * s.u[i][c] - a2 * s.u_old[i][c]) / dt;
                 }
             }
@@ -450,6 +452,15 @@ impl Projection {
                 }
             }
         }
+    }
+
+    /// The velocity at node i extrapolated to the end of a step of length dt from the state's
+    /// last two, (1 + w) uⁿ − w uⁿ⁻¹ with w = dt/Δtⁿ (uⁿ on a first step): the velocity step's
+    /// convecting velocity, and the wall velocity it takes under `wall_extrapolation`.
+    pub fn extrapolated_velocity(&self, dt: f64, i: usize) -> Point {
+        let s = &self.state;
+        let w = s.dt_old.map_or(0.0, |old| dt / old);
+        [0, 1, 2].map(|c| (1.0 + w) * s.u[i][c] - w * s.u_old[i][c])
     }
 
     /// ∫ u·n over triangles (outward by their orientation), from the nodal velocity.
