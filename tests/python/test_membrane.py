@@ -18,7 +18,10 @@ R, H, E, NU = 0.5, 0.1, 3e6, 0.3
 AROUND = 16  # the default geometry: 41 slices of 16 wall nodes on a straight tube along z
 
 
-@pytest.mark.parametrize("name", ["solid-membrane", "scenes/tube-3d/wall", "scenes/tube-3d-supported/wall", "scenes/tube-3d/fluid"])
+# solid-membrane itself is validated with every component (test_validate.py); the supported
+# tube's wall has every variable the unsupported one has, and the support's besides. fmpy takes
+# about a minute for each of these (it parses every one of ~6000 variable names).
+@pytest.mark.parametrize("name", ["scenes/tube-3d-supported/wall", "scenes/tube-3d/fluid"])
 def test_validate_fmu_reports_no_problem(name):
     assert validate_fmu(fmu_path(name)) == []
 

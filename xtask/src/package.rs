@@ -103,36 +103,50 @@ pub fn package(c: &Component, config: &str, path: &Path) -> Result<PathBuf> {
     let identifier = &md.co_simulation.as_ref().expect("our FMUs are Co-Simulation").model_identifier;
     let library = target_dir().join("release").join(format!("lib{}.so", c.package.replace('-', "_")));
     let binary = fs::read(&library).with_context(|| format!("reading {}", library.display()))?;
-
-    let path = path.to_path_buf();
-    let file = fs::File::create(&path).with_context(|| format!("creating {}", path.display()))?;
-    let mut zip = zip::ZipWriter::new(file);
-    let deflate = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let executable = deflate.unix_permissions(0o755);
-    zip.start_file("modelDescription.xml", deflate)?;
-    zip.write_all(md.to_xml().as_bytes())?;
-    zip.add_directory("binaries/linux64/", deflate)?;
-    zip.start_file(format!("binaries/linux64/{identifier}.so"), executable)?;
-    zip.write_all(&binary)?;
-    zip.add_directory("resources/", deflate)?;
+    // Every file of the archive, by name, in the order written.
+    let mut files: Vec<(String, Vec<u8>)> = vec![("modelDescription.xml".into(), md.to_xml().into_bytes()), (format!("binaries/linux64/{identifier}.so"), binary)];
     for r in c.resources {
         let src = Path::new(c.resources_dir).join(r);
-        zip.start_file(format!("resources/{r}"), deflate)?;
-        zip.write_all(&fs::read(&src).with_context(|| format!("reading {}", src.display()))?)?;
+        files.push((format!("resources/{r}"), fs::read(&src).with_context(|| format!("reading {}", src.display()))?));
     }
     for (name, bytes) in (c.generated_resources)(config).map_err(|e| anyhow!("{}: {e}", c.name))? {
-        zip.start_file(format!("resources/{name}"), deflate)?;
-        zip.write_all(&bytes)?;
+        files.push((format!("resources/{name}"), bytes));
     }
     if !config.trim().is_empty() {
-        zip.start_file("resources/config.toml", deflate)?;
-        zip.write_all(config.as_bytes())?;
+        files.push(("resources/config.toml".into(), config.as_bytes().to_vec()));
     }
-    zip.add_directory("documentation/", deflate)?;
-    zip.start_file("documentation/index.html", deflate)?;
-    zip.write_all((c.documentation)(config).map_err(|e| anyhow!("{}: {e}", c.name))?.as_bytes())?;
+    files.push(("documentation/index.html".into(), (c.documentation)(config).map_err(|e| anyhow!("{}: {e}", c.name))?.into_bytes()));
+
+    // Deflating the libraries is most of a short run's cost (about 1 s an FMU, 36 FMUs), so an
+    // archive whose comment holds the digest of these very files is left as it is. A half
+    // written archive has no comment (it is written last) and is written again.
+    let digest = format!("fsi-fmu-inputs {:016x}", digest(&files));
+    if fs::File::open(path).ok().and_then(|f| zip::ZipArchive::new(f).ok()).is_some_and(|a| a.comment() == digest.as_bytes()) {
+        return Ok(path.to_path_buf());
+    }
+    let file = fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let deflate = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    for dir in ["binaries/linux64/", "resources/", "documentation/"] {
+        zip.add_directory(dir, deflate)?;
+    }
+    for (name, bytes) in &files {
+        let options = if name.starts_with("binaries/") { deflate.unix_permissions(0o755) } else { deflate };
+        zip.start_file(name.as_str(), options)?;
+        zip.write_all(bytes)?;
+    }
+    zip.set_comment(digest);
     zip.finish()?;
-    Ok(path)
+    Ok(path.to_path_buf())
+}
+
+/// A 64-bit digest of the files' names and contents; it only has to tell a changed input
+/// from an unchanged one.
+fn digest(files: &[(String, Vec<u8>)]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    files.hash(&mut h);
+    h.finish()
 }
 
 /// Rewrite the checked-in modelDescription.xml of every component.

@@ -20,14 +20,16 @@ pub fn venv() -> Result<PathBuf> {
 
 pub fn run_all(python: bool) -> Result<()> {
     package::package_all()?;
-    run(Command::new(env!("CARGO")).args(["test", "--workspace"]))?;
+    // In release, the tests link the very libraries package_all has just built (the bench
+    // profile is the release one), so nothing is compiled twice, and they test what ships.
+    run(Command::new(env!("CARGO")).args(["test", "--release", "--workspace"]))?;
     if python {
         // The Python tests drive the master binary too.
         run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master", "-p", "mesh"]))?;
         let py = venv()?;
         let release = crate::target_dir().join("release");
         run(Command::new(py)
-            .args(["-m", "pytest", "-q", "tests/python"])
+            .args(["-m", "pytest", "-q", "--durations=10", "tests/python"])
             .env("FSI_MASTER", release.join("master"))
             .env("FSI_TUBE_MESH", release.join("tube-mesh")))?;
     }
