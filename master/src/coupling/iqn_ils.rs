@@ -10,15 +10,17 @@
 //! alike: the least-squares rows of each field are scaled by 1/‖H(x)‖ of that field at the
 //! first iteration of the step.
 //!
-//! QR filter: the columns are orthogonalized newest first (modified Gram–Schmidt); a column
-//! whose new direction is shorter than `filter` times its length is nearly dependent on newer
-//! ones and is dropped.
+//! QR filter: the columns are orthogonalized newest first; a column whose new direction is
+//! shorter than `filter` times its length is nearly dependent on newer ones and is dropped.
+//! The factorization is built at a step's first iteration (the weights change with the step)
+//! and then updated column by column (`qr.rs`).
 
 use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
-use super::{dot, norm};
+use super::norm;
+use super::qr::Qr;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct IqnIls {
@@ -37,11 +39,15 @@ pub struct IqnIls {
     /// Interface fields (ranges of the vector) and this step's row weights.
     fields: Vec<std::ops::Range<usize>>,
     weights: Vec<f64>,
+    /// This step's factorization of the weighted Δr columns; rebuilt at a step's first
+    /// iteration, so a checkpoint (taken between steps) need not hold it.
+    #[serde(skip)]
+    qr: Option<Qr>,
 }
 
 impl IqnIls {
     pub fn new(initial_omega: f64, reuse: usize, filter: f64) -> Self {
-        IqnIls { initial_omega, reuse, max_columns: 50, filter, columns: Vec::new(), past: VecDeque::new(), previous: None, fields: Vec::new(), weights: Vec::new() }
+        IqnIls { initial_omega, reuse, max_columns: 50, filter, columns: Vec::new(), past: VecDeque::new(), previous: None, fields: Vec::new(), weights: Vec::new(), qr: None }
     }
 
     pub fn with_max_columns(mut self, max_columns: usize) -> Self {
@@ -68,6 +74,7 @@ impl IqnIls {
         self.columns.clear();
         self.previous = None;
         self.weights.clear();
+        self.qr = None;
     }
 
     pub fn end_step(&mut self) {
@@ -77,6 +84,7 @@ impl IqnIls {
         }
         self.columns.clear();
         self.previous = None;
+        self.qr = None;
     }
 
     pub fn next(&mut self, x: &[f64], x_tilde: &[f64], out: &mut [f64]) {
@@ -84,80 +92,39 @@ impl IqnIls {
         if self.weights.len() != x.len() {
             self.compute_weights(x_tilde);
         }
+        let weigh = |v: &[f64], weights: &[f64]| -> Vec<f64> { v.iter().zip(weights).map(|(a, d)| a * d).collect() };
+        let mut newest = None;
         if let Some((r_prev, xt_prev)) = &self.previous {
             let dr: Vec<f64> = r.iter().zip(r_prev).map(|(a, b)| a - b).collect();
             let dxt: Vec<f64> = x_tilde.iter().zip(xt_prev).map(|(a, b)| a - b).collect();
+            newest = Some(weigh(&dr, &self.weights));
             self.columns.insert(0, (dr, dxt));
         }
         self.previous = Some((r.clone(), x_tilde.to_vec()));
 
         let all: Vec<&(Vec<f64>, Vec<f64>)> = self.columns.iter().chain(self.past.iter().flatten()).take(self.max_columns).collect();
-        match least_squares(&all, &r, &self.weights, self.filter) {
-            Some((alpha, kept)) => {
-                out.copy_from_slice(x_tilde);
-                for (a, &k) in alpha.iter().zip(&kept) {
-                    for (o, w) in out.iter_mut().zip(&all[k].1) {
-                        *o += a * w;
-                    }
-                }
+        let updated = match (&mut self.qr, &newest) {
+            (Some(qr), Some(v)) => qr.insert_newest(v, self.filter, self.max_columns),
+            _ => false,
+        };
+        if !updated {
+            self.qr = Some(Qr::build(all.iter().map(|(v, _)| weigh(v, &self.weights)), self.filter));
+        }
+        let qr = self.qr.as_ref().expect("built above");
+        if qr.len() == 0 {
+            for ((o, xi), ri) in out.iter_mut().zip(x).zip(&r) {
+                *o = xi + self.initial_omega * ri;
             }
-            None => {
-                for ((o, xi), ri) in out.iter_mut().zip(x).zip(&r) {
-                    *o = xi + self.initial_omega * ri;
-                }
+            return;
+        }
+        let alpha = qr.solve(&weigh(&r, &self.weights));
+        out.copy_from_slice(x_tilde);
+        for (a, &age) in alpha.iter().zip(qr.ages()) {
+            for (o, w) in out.iter_mut().zip(&all[age].1) {
+                *o += a * w;
             }
         }
     }
-}
-
-/// α = argmin ‖D (V α + r)‖ (D = diag(weights)) over the columns that pass the filter;
-/// returns α and the indices of the columns kept, or None when no column is left.
-fn least_squares(columns: &[&(Vec<f64>, Vec<f64>)], r: &[f64], weights: &[f64], filter: f64) -> Option<(Vec<f64>, Vec<usize>)> {
-    let r: Vec<f64> = r.iter().zip(weights).map(|(a, w)| a * w).collect();
-    let mut q: Vec<Vec<f64>> = Vec::new();
-    let mut rmat: Vec<Vec<f64>> = Vec::new(); // rmat[j][i]: R entry (i, j), i ≤ j
-    let mut kept = Vec::new();
-    for (k, (v, _)) in columns.iter().enumerate() {
-        let mut w: Vec<f64> = v.iter().zip(weights).map(|(a, d)| a * d).collect();
-        let length = norm(&w);
-        if length == 0.0 {
-            continue;
-        }
-        let mut coeffs = Vec::with_capacity(q.len() + 1);
-        for qi in &q {
-            let c = dot(qi, &w);
-            for (wj, qj) in w.iter_mut().zip(qi) {
-                *wj -= c * qj;
-            }
-            coeffs.push(c);
-        }
-        let rest = norm(&w);
-        if rest < filter * length {
-            continue;
-        }
-        for wj in &mut w {
-            *wj /= rest;
-        }
-        coeffs.push(rest);
-        q.push(w);
-        rmat.push(coeffs);
-        kept.push(k);
-    }
-    if kept.is_empty() {
-        return None;
-    }
-    // R α = −Qᵀ r, back substitution.
-    let n = kept.len();
-    let b: Vec<f64> = q.iter().map(|qi| -dot(qi, &r)).collect();
-    let mut alpha = vec![0.0; n];
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for j in i + 1..n {
-            s -= rmat[j][i] * alpha[j];
-        }
-        alpha[i] = s / rmat[i][i];
-    }
-    Some((alpha, kept))
 }
 
 #[cfg(test)]
@@ -214,14 +181,5 @@ mod tests {
         let plain = iterations(&mut Acceleration::IqnIls(IqnIls::new(0.1, 0, 1e-12).with_fields(fields.clone())), &h, &x0, 1e-9, 100).unwrap();
         let in_units = iterations(&mut Acceleration::IqnIls(IqnIls::new(0.1, 0, 1e-12).with_fields(fields)), &scaled, &x0, 1e-9, 100).unwrap();
         assert!(in_units <= plain + 1, "{in_units} iterations with mixed units vs {plain}");
-    }
-
-    #[test]
-    fn the_filter_drops_dependent_columns() {
-        let a = (vec![1.0, 0.0], vec![0.0, 0.0]);
-        let b = (vec![2.0, 1e-14], vec![0.0, 0.0]);
-        let (alpha, kept) = least_squares(&[&a, &b], &[1.0, 1.0], &[1.0, 1.0], 1e-10).unwrap();
-        assert_eq!(kept, vec![0]);
-        assert_eq!(alpha, vec![-1.0]);
     }
 }

@@ -8,6 +8,7 @@ pub mod convergence;
 pub mod explicit;
 pub mod iqn_ils;
 pub mod predictor;
+pub mod qr;
 
 use serde::{Deserialize, Serialize};
 

@@ -1,0 +1,70 @@
+use super::*;
+
+/// A deterministic pseudo-random vector (a linear congruential generator): entries in (−1, 1).
+fn noise(seed: u64, n: usize) -> Vec<f64> {
+    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    (0..n)
+        .map(|_| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        })
+        .collect()
+}
+
+fn max_abs_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn the_filter_drops_dependent_columns() {
+    let qr = Qr::build([vec![1.0, 0.0], vec![2.0, 1e-14]].into_iter(), 1e-10);
+    assert_eq!(qr.ages(), &[0]);
+    assert_eq!(qr.solve(&[1.0, 1.0]), vec![-1.0]);
+}
+
+#[test]
+fn updating_column_by_column_matches_building_afresh() {
+    // Thirty columns arrive one by one, newest first, at most eight used. Every fifth nearly
+    // repeats a mix of the two before it (1e-3 off), so the filter (1e-2) has columns to
+    // drop, and it drops them from the updated factorization as from a fresh one.
+    let (n, max_columns, filter) = (40, 8, 1e-2);
+    let mut columns: Vec<Vec<f64>> = Vec::new();
+    let mut qr = Qr::default();
+    let r = noise(999, n);
+    let mut dropped = 0;
+    for k in 0..30u64 {
+        let v = if k % 5 == 4 {
+            let mix: Vec<f64> = columns[0].iter().zip(&columns[1]).map(|(a, b)| 2.0 * a - b).collect();
+            mix.iter().zip(noise(k, n)).map(|(m, e)| m + 1e-3 * e).collect()
+        } else {
+            noise(k, n)
+        };
+        columns.insert(0, v.clone());
+        assert!(qr.insert_newest(&v, filter, max_columns), "column {k}");
+        let fresh = Qr::build(columns.iter().take(max_columns).cloned(), filter);
+        assert_eq!(qr.ages(), fresh.ages(), "after column {k}");
+        let (a, b) = (qr.solve(&r), fresh.solve(&r));
+        let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(max_abs_difference(&a, &b) < 1e-10 * scale, "after column {k}: {a:?} against {b:?}");
+        // Q stays orthonormal and Q R reproduces the kept columns.
+        for i in 0..qr.len() {
+            for j in 0..qr.len() {
+                let expected = if i == j { 1.0 } else { 0.0 };
+                assert!((dot(&qr.q[i], &qr.q[j]) - expected).abs() < 1e-12, "QᵀQ ({i}, {j}) after column {k}");
+            }
+            let rebuilt: Vec<f64> = (0..n).map(|e| (0..=i).map(|l| qr.q[l][e] * qr.r[l][i]).sum()).collect();
+            assert!(max_abs_difference(&rebuilt, &columns[qr.ages()[i]]) < 1e-12, "Q R column {i} after column {k}");
+        }
+        dropped = dropped.max(max_columns.min(columns.len()) - qr.len());
+    }
+    assert!(dropped > 0, "the filter never dropped a column: the test does not test it");
+}
+
+#[test]
+fn a_column_in_the_span_of_the_kept_ones_is_refused() {
+    let mut qr = Qr::build([vec![1.0, 0.0, 0.0], vec![0.0, 1.0, 0.0]].into_iter(), 1e-3);
+    assert!(!qr.insert_newest(&[3.0, -2.0, 0.0], 1e-3, 10));
+    assert_eq!(qr.ages(), &[0, 1], "unchanged");
+    assert!(qr.insert_newest(&[3.0, -2.0, 1.0], 1e-3, 10));
+    assert_eq!(qr.ages(), &[0, 1, 2]);
+}
