@@ -178,9 +178,10 @@ fn a_repeated_step_reuses_the_velocity_step_and_matches_a_fresh_one() {
     assert!(ns.times.reused && again < 1e-2 * diff + 1e-8 * scale, "{again:e} {diff:e}");
 }
 
-/// Womersley flow with Womersley's profile at the inlet: L2 errors over the last period of
-/// the mid-section flow, the centreline velocity and the pressure gradient.
-fn womersley(spec: &TubeSpec, steps_per_period: usize, periods: usize, mean: f64) -> (f64, f64, f64) {
+/// Womersley flow with Womersley's profile at the inlet, started from the closed form: per
+/// step of the last period, the mid-section flow, the centreline velocity and the pressure
+/// gradient, as computed and in closed form.
+fn womersley_series(spec: &TubeSpec, steps_per_period: usize, periods: usize, mean: f64) -> Vec<([f64; 3], [f64; 3])> {
     let length = 1.0;
     let m = TubeMesh::sweep(&Centreline::straight(length), spec).unwrap();
     let r = spec.radius;
@@ -209,7 +210,7 @@ fn womersley(spec: &TubeSpec, steps_per_period: usize, periods: usize, mean: f64
     let nw = m.wall_nodes.len();
     let mut given = vec![[0.0; 3]; nw + inlet.nodes.len()];
     let (mid, ka, kb) = (spec.along / 2, spec.along / 4, 3 * spec.along / 4);
-    let mut e = [0.0; 6];
+    let mut rows = Vec::new();
     for n in 1..=steps_per_period * periods {
         let t = n as f64 * dt;
         let (q, q_rate) = (mean + at(t).re, (num_complex::Complex64::new(0.0, omega) * at(t)).re);
@@ -221,13 +222,54 @@ fn womersley(spec: &TubeSpec, steps_per_period: usize, periods: usize, mean: f64
         let flow = ns.flux(&m.section(mid));
         let centre = ns.state.u[m.centre_node(mid)][2];
         let gradient = (ns.mean_pressure(&m.section(ka)) - ns.mean_pressure(&m.section(kb))) / (m.slices[kb].s - m.slices[ka].s);
-        let (f, c, g) = (at(t).re + mean, (at(t) * w.unit_profile(0.0)).re + mean * steady.unit_profile(0.0).re, (at(t) * w.unit_gradient()).re + mean * 8.0 * MU / (PI * r.powi(4)));
-        for (k, (x, y)) in [(flow, f), (centre, c), (gradient, g)].into_iter().enumerate() {
-            e[2 * k] += (x - y).powi(2);
-            e[2 * k + 1] += y * y;
-        }
+        let exact = [at(t).re + mean, (at(t) * w.unit_profile(0.0)).re + mean * steady.unit_profile(0.0).re, (at(t) * w.unit_gradient()).re + mean * 8.0 * MU / (PI * r.powi(4))];
+        rows.push(([flow, centre, gradient], exact));
     }
-    ((e[0] / e[1]).sqrt(), (e[2] / e[3]).sqrt(), (e[4] / e[5]).sqrt())
+    rows
+}
+
+/// Relative L2 errors over the last period of the mid-section flow, the centreline velocity
+/// and the pressure gradient against Womersley's closed form.
+fn womersley(spec: &TubeSpec, steps_per_period: usize, periods: usize, mean: f64) -> (f64, f64, f64) {
+    let rows = womersley_series(spec, steps_per_period, periods, mean);
+    let l2 = |k: usize| (rows.iter().map(|(x, y)| (x[k] - y[k]).powi(2)).sum::<f64>() / rows.iter().map(|(_, y)| y[k] * y[k]).sum::<f64>()).sqrt();
+    (l2(0), l2(1), l2(2))
+}
+
+#[test]
+fn the_womersley_time_error_falls_at_second_order() {
+    // The time error alone: one period at 10 to 80 steps against 320 steps on the same
+    // 24x8x8 mesh, at the ten instants all runs share. Relative to each quantity's largest
+    // value over the period.
+    let spec = TubeSpec { radius: 0.5, around: 24, rings: 8, along: 8 };
+    let counts = [10, 20, 40, 80, 320];
+    let runs: Vec<Vec<[f64; 3]>> = counts.iter().map(|&n| womersley_series(&spec, n, 1, 2.0).into_iter().map(|(x, _)| x).collect()).collect();
+    let reference = &runs[counts.len() - 1];
+    let at_tenths = |run: &Vec<[f64; 3]>| -> Vec<[f64; 3]> { let per = run.len() / 10; (1..=10).map(|i| run[i * per - 1]).collect() };
+    let fine = at_tenths(reference);
+    let scale: Vec<f64> = (0..3).map(|k| fine.iter().map(|x| x[k].abs()).fold(0.0, f64::max)).collect();
+    let errors: Vec<[f64; 3]> = runs[..counts.len() - 1]
+        .iter()
+        .map(|run| {
+            let coarse = at_tenths(run);
+            [0, 1, 2].map(|k| coarse.iter().zip(&fine).map(|(a, b)| (a[k] - b[k]).abs()).fold(0.0, f64::max) / scale[k])
+        })
+        .collect();
+    for (n, e) in counts.iter().zip(&errors) {
+        eprintln!("projection Womersley time error, {n} steps per period: flow {:.3e}, centreline {:.3e}, gradient {:.3e}", e[0], e[1], e[2]);
+    }
+    // Measured: flow 2.53e-2, 6.32e-3, 1.42e-3, 2.64e-4 (orders 2.00, 2.15, 2.43, the last
+    // raised by the reference's own error); centreline orders 1.81, 2.45, 2.20; the
+    // gradient, less regular, 4.79e-1 to 1.91e-3 (2.42, 3.62, 1.93). BDF2 with the
+    // incremental pressure correction: second order.
+    for w in errors.windows(2) {
+        let orders = [0, 1, 2].map(|k| (w[0][k] / w[1][k]).log2());
+        eprintln!("orders {orders:.2?}");
+        assert!(orders[0] > 1.7 && orders[1] > 1.7, "{orders:?}");
+    }
+    let gradient_order = (errors[1][2] / errors[3][2]).log2() / 2.0;
+    assert!(gradient_order > 1.7, "gradient order {gradient_order} from 20 to 80 steps");
+    assert!(errors[2][0] < 2e-3, "{:?}", errors[2]);
 }
 
 #[test]
