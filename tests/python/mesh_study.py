@@ -20,7 +20,9 @@ observed order and its Richardson extrapolation (h ∝ 1/r).
 runs the named studies (all by default), keeps the others' data, and writes docs/mesh-study.md,
 docs/mesh-study-<name>.png and docs/mesh-study.json, which the chart reads its references
 from; --levels runs only those r and merges them into the study's saved levels (to extend a
-study or redo one mesh); --replot redraws from the JSON. Run with `cargo xtask bench --mesh-study` (about 50
+study or redo one mesh); --replot redraws from the JSON. `--set KEY=VALUE` (repeatable) runs
+a variant with that scene override on every mesh: it prints each level and the outlet
+pressure's L2 between successive meshes, and writes nothing. Run with `cargo xtask bench --mesh-study` (about 50
 minutes here). The text from "## What it shows" on in docs/mesh-study.md is kept."""
 
 import json
@@ -230,11 +232,18 @@ def parse(args):
         except (IndexError, ValueError):
             sys.exit(f"--levels takes a comma-separated list of r, e.g. --levels 12 or --levels 5,7\n\n{__doc__}")
         args = args[:k] + args[k + 2:]
+    sets = []
+    while "--set" in args:
+        k = args.index("--set")
+        if k + 1 >= len(args) or "=" not in args[k + 1]:
+            sys.exit(f"--set takes KEY=VALUE, a scene override\n\n{__doc__}")
+        sets.append(args[k + 1])
+        args = args[:k] + args[k + 2:]
     names = [a for a in args if a != "--replot"] or list(STUDIES)
     unknown = [n for n in names if n not in STUDIES]
     if unknown:
         sys.exit(f"no study named {', '.join(unknown)} (the studies: {', '.join(STUDIES)})\n\n{__doc__}")
-    return names, levels, "--replot" in args
+    return names, levels, "--replot" in args, sets
 
 
 def merged(old, new):
@@ -243,8 +252,21 @@ def merged(old, new):
     return sorted([run for run in old if run["r"] not in rerun] + new, key=lambda run: run["r"])
 
 
+def run_variant(names, levels, sets):
+    """The named studies with `sets` added to their overrides: printed, not saved."""
+    for name in names:
+        study = STUDIES[name]
+        study = dataclasses.replace(study, chart=dataclasses.replace(study.chart, sets_3d=study.chart.sets_3d + sets))
+        runs = run_study(study, levels)
+        for coarse, fine in zip(runs, runs[1:]):
+            diff = change_l2(coarse["series"]["outlet pressure"], fine["series"]["outlet pressure"])
+            print(f"{name} with {' '.join(sets)}: outlet pressure, r = {coarse['r']} against r = {fine['r']}: L2 {100 * diff:.2f}%", flush=True)
+
+
 def main(args):
-    names, levels, replot = parse(args)
+    names, levels, replot, sets = parse(args)
+    if sets:
+        return run_variant(names, levels, sets)
     path = DOCS / "mesh-study.json"
     data = json.loads(path.read_text()) if path.exists() else {}
     data = data if isinstance(data, dict) else {}  # an older layout (a list of tube runs) is rerun

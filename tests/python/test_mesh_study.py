@@ -39,16 +39,17 @@ def test_the_observed_order_recovers_a_power_law_and_refuses_what_is_not_one():
     assert math.isnan(mesh_study.order([1.0, 2.0, 1.5], h)[0])  # oscillating: no order
 
 
-def test_levels_rerun_replace_their_own_and_keep_the_others():
+def test_levels_rerun_replace_their_own_and_keep_the_others_and_sets_are_parsed():
     old = [{"r": 3, "run": "old"}, {"r": 5, "run": "old"}, {"r": 7, "run": "old"}]
     assert mesh_study.merged(old, [{"r": 5, "run": "new"}, {"r": 9, "run": "new"}]) == [
         {"r": 3, "run": "old"}, {"r": 5, "run": "new"}, {"r": 7, "run": "old"}, {"r": 9, "run": "new"}]
-    assert mesh_study.parse(["aorta", "--levels", "12,14"]) == (["aorta"], [12, 14], False)
-    assert mesh_study.parse(["--replot"]) == (list(mesh_study.STUDIES), None, True)
-    for bad in (["aorta", "--levels"], ["aorta", "--levels", "x"], ["no-such-study"]):
+    assert mesh_study.parse(["aorta", "--levels", "12,14"]) == (["aorta"], [12, 14], False, [])
+    assert mesh_study.parse(["--replot"]) == (list(mesh_study.STUDIES), None, True, [])
+    assert mesh_study.parse(["tube", "--set", "a.b=1", "--levels", "9", "--set", "c=2"]) == (["tube"], [9], False, ["a.b=1", "c=2"])
+    for bad in (["aorta", "--levels"], ["aorta", "--levels", "x"], ["no-such-study"], ["tube", "--set"], ["tube", "--set", "novalue"]):
         try:
             mesh_study.parse(bad)
         except SystemExit as e:
-            assert "--levels" in str(e) or "no study named" in str(e), e
+            assert "--levels" in str(e) or "no study named" in str(e) or "--set takes" in str(e), e
         else:
             raise AssertionError(f"{bad} was accepted")
