@@ -120,11 +120,15 @@ pub fn package(c: &Component, config: &str, path: &Path) -> Result<PathBuf> {
     // Deflating the libraries is most of a short run's cost (about 1 s an FMU, 36 FMUs), so an
     // archive whose comment holds the digest of these very files is left as it is. A half
     // written archive has no comment (it is written last) and is written again.
-    let digest = format!("fsi-fmu-inputs {:016x}", digest(&files));
+    // The version names the archive's layout (directories, permissions, compression): change
+    // it with the writing code below, so that archives of the old layout are written again.
+    let digest = format!("fsi-fmu-inputs v1 {:016x}", digest(&files));
     if fs::File::open(path).ok().and_then(|f| zip::ZipArchive::new(f).ok()).is_some_and(|a| a.comment() == digest.as_bytes()) {
         return Ok(path.to_path_buf());
     }
-    let file = fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    // Written beside it and renamed over it: a reader never sees a half-written archive.
+    let partial = path.with_extension("fmu.partial");
+    let file = fs::File::create(&partial).with_context(|| format!("creating {}", partial.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let deflate = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     for dir in ["binaries/linux64/", "resources/", "documentation/"] {
@@ -137,6 +141,7 @@ pub fn package(c: &Component, config: &str, path: &Path) -> Result<PathBuf> {
     }
     zip.set_comment(digest);
     zip.finish()?;
+    fs::rename(&partial, path).with_context(|| format!("renaming {} to {}", partial.display(), path.display()))?;
     Ok(path.to_path_buf())
 }
 

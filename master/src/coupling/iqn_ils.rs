@@ -13,7 +13,7 @@
 //! QR filter: the columns are orthogonalized newest first; a column whose new direction is
 //! shorter than `filter` times its length is nearly dependent on newer ones and is dropped.
 //! The factorization is built at a step's first iteration (the weights change with the step)
-//! and then updated column by column (`qr.rs`).
+//! and then updated column by column (`qr.rs`); within a step, a dropped column stays dropped.
 
 use std::collections::VecDeque;
 
@@ -28,7 +28,8 @@ pub struct IqnIls {
     /// Past time steps whose columns are reused.
     pub reuse: usize,
     /// At most this many columns enter the least-squares problem, newest first (preCICE's
-    /// max-used-iterations); it bounds the O(k² n) cost of an iteration.
+    /// max-used-iterations); it bounds the O(k² n) cost of a step's first iteration and the
+    /// O(k n) cost of the others.
     pub max_columns: usize,
     pub filter: f64,
     /// This step's columns (Δr, ΔH), newest first.

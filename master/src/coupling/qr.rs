@@ -7,6 +7,12 @@
 //!
 //! The columns are the weighted Δr; each kept column carries its age, its position among the
 //! candidate columns (newest 0), so that the caller finds its ΔH.
+//!
+//! A column the filter drops stays dropped, as in preCICE. A fresh build can differ: it
+//! tests each column against the newer columns kept at that moment, and one of those may
+//! since have been dropped, so it can readmit an older column. The update is therefore the
+//! fresh build only while no drop would be undone; round-off aside, that is the only
+//! difference.
 
 use super::{dot, norm};
 

@@ -23,10 +23,11 @@ fn the_filter_drops_dependent_columns() {
 }
 
 #[test]
-fn updating_column_by_column_matches_building_afresh() {
+fn updating_column_by_column_matches_building_afresh_while_no_drop_is_undone() {
     // Thirty columns arrive one by one, newest first, at most eight used. Every fifth nearly
     // repeats a mix of the two before it (1e-3 off), so the filter (1e-2) has columns to
-    // drop, and it drops them from the updated factorization as from a fresh one.
+    // drop, and it drops them from the updated factorization as from a fresh one. (Here no
+    // fresh build would readmit a dropped column; where one would, the two differ: qr.rs.)
     let (n, max_columns, filter) = (40, 8, 1e-2);
     let mut columns: Vec<Vec<f64>> = Vec::new();
     let mut qr = Qr::default();
