@@ -118,11 +118,10 @@ pub fn package(c: &Component, config: &str, path: &Path) -> Result<PathBuf> {
     files.push(("documentation/index.html".into(), (c.documentation)(config).map_err(|e| anyhow!("{}: {e}", c.name))?.into_bytes()));
 
     // Deflating the libraries is most of a short run's cost (about 1 s an FMU, 36 FMUs), so an
-    // archive whose comment holds the digest of these very files is left as it is. A half
-    // written archive has no comment (it is written last) and is written again.
-    // The version names the archive's layout (directories, permissions, compression): change
-    // it with the writing code below, so that archives of the old layout are written again.
-    let digest = format!("fsi-fmu-inputs v1 {:016x}", digest(&files));
+    // archive whose comment holds the digest of these very files is left as it is. The
+    // version names the archive's layout (directories, permissions, compression): change it
+    // with the writing code below, so that archives of the old layout are written again.
+    let digest = format!("fsi-fmu-inputs v1 {:016x}", files_digest(&files));
     if fs::File::open(path).ok().and_then(|f| zip::ZipArchive::new(f).ok()).is_some_and(|a| a.comment() == digest.as_bytes()) {
         return Ok(path.to_path_buf());
     }
@@ -147,7 +146,7 @@ pub fn package(c: &Component, config: &str, path: &Path) -> Result<PathBuf> {
 
 /// A 64-bit digest of the files' names and contents; it only has to tell a changed input
 /// from an unchanged one.
-fn digest(files: &[(String, Vec<u8>)]) -> u64 {
+fn files_digest(files: &[(String, Vec<u8>)]) -> u64 {
     use std::hash::{Hash, Hasher};
     let mut h = std::collections::hash_map::DefaultHasher::new();
     files.hash(&mut h);

@@ -40,11 +40,9 @@ fn poiseuille(spec: &TubeSpec, backend: SpdBackend) -> (f64, f64, f64) {
     ((gradient - g) / g, (centre - c) / c, (flow - q) / q)
 }
 
-/// The Poiseuille errors on a coarse and a fine (around, rings, along): the fine level's
-/// gradient and centreline within `bound`, its flow within 1e-5, and the centreline error
-/// falling at an order above 1.5 between them.
-fn check_poiseuille(levels: [(usize, usize, usize); 2], bound: f64) {
-    let errors: Vec<(f64, f64, f64)> = levels
+#[test]
+fn poiseuille_gradient_centreline_and_mass_on_refined_meshes() {
+    let levels: Vec<(f64, f64, f64)> = [(16, 4, 8), (32, 8, 16), (64, 16, 32)]
         .iter()
         .map(|&(around, rings, along)| {
             let e = poiseuille(&TubeSpec { radius: 0.5, around, rings, along }, SpdBackend::AmgCg);
@@ -52,28 +50,13 @@ fn check_poiseuille(levels: [(usize, usize, usize); 2], bound: f64) {
             e
         })
         .collect();
-    let fine = errors[1];
-    assert!(fine.0.abs() < bound && fine.1.abs() < bound && fine.2.abs() < 1e-5, "{fine:?}");
-    let order = (errors[0].1 / errors[1].1).abs().log2();
+    // Measured: gradient +4.84e-3, centreline +5.26e-3 (of which about +1.6e-3 is the
+    // 64-gon's area deficit in the closed form), flow +5e-8 on the finest mesh.
+    let fine = levels[2];
+    assert!(fine.0.abs() < 6e-3 && fine.1.abs() < 6e-3 && fine.2.abs() < 1e-5, "{fine:?}");
+    let order = (levels[1].1 / levels[2].1).abs().log2();
     eprintln!("centreline error order {order:.2}");
     assert!(order > 1.5, "{order}");
-}
-
-#[test]
-fn poiseuille_gradient_centreline_and_mass_converge_at_second_order() {
-    // Measured: gradient +1.94e-2, centreline +1.93e-2, flow +1.7e-6 on 32x8x16; the
-    // centreline order 1.89 (1.88 on to 64x16x32, in the test below).
-    check_poiseuille([(16, 4, 8), (32, 8, 16)], 2.5e-2);
-}
-
-/// The finest level, 34k nodes and 120 steps: about 10 minutes in release, so it is kept
-/// out of CI. `cargo test --release -p fluid-fmu poiseuille -- --ignored --nocapture`
-#[test]
-#[ignore = "about 10 minutes; run with --ignored"]
-fn poiseuille_within_six_per_mille_on_the_finest_mesh() {
-    // Measured: gradient +4.84e-3, centreline +5.26e-3 (of which about +1.6e-3 is the
-    // 64-gon's area deficit in the closed form), flow +5e-8.
-    check_poiseuille([(32, 8, 16), (64, 16, 32)], 6e-3);
 }
 
 #[test]
@@ -245,7 +228,7 @@ fn the_womersley_time_error_falls_at_second_order() {
     let counts = [10, 20, 40, 80, 320];
     let runs: Vec<Vec<[f64; 3]>> = counts.iter().map(|&n| womersley_series(&spec, n, 1, 2.0).into_iter().map(|(x, _)| x).collect()).collect();
     let reference = &runs[counts.len() - 1];
-    let at_tenths = |run: &Vec<[f64; 3]>| -> Vec<[f64; 3]> { let per = run.len() / 10; (1..=10).map(|i| run[i * per - 1]).collect() };
+    let at_tenths = |run: &[[f64; 3]]| -> Vec<[f64; 3]> { let per = run.len() / 10; (1..=10).map(|i| run[i * per - 1]).collect() };
     let fine = at_tenths(reference);
     let scale: Vec<f64> = (0..3).map(|k| fine.iter().map(|x| x[k].abs()).fold(0.0, f64::max)).collect();
     let errors: Vec<[f64; 3]> = runs[..counts.len() - 1]
