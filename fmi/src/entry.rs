@@ -305,7 +305,8 @@ fn refresh_outputs<M: Model>(inst: &mut Instance<M>) -> Result<(), Failure> {
                 m.write_outputs(&inst.vars, &mut inst.io);
             }
             inst.dirty = false;
-            inst.check_outputs(&format!("from the inputs set at t = {}", inst.time))?;
+            let t = inst.time;
+            inst.check_outputs(|| format!("from the inputs set at t = {t}"))?;
         }
         _ => {}
     }
@@ -669,7 +670,7 @@ pub unsafe fn do_step<M: Model>(c: fmi2Component, tc: f64, h: f64, _no_set_prior
         }
         let model = inst.model.as_mut().ok_or_else(|| Failure::error("the model is not initialized"))?;
         model.do_step(&inst.vars, &mut inst.io, Step { tc, h })?;
-        inst.check_outputs(&format!("in the step from t = {tc} to {end}"))?;
+        inst.check_outputs(|| format!("in the step from t = {tc} to {end}"))?;
         // Inputs now hold their value at the new communication point.
         for &vr in &inst.real_inputs {
             let k = vr as usize;

@@ -173,7 +173,7 @@ impl<M: Model> Instance<M> {
         if self.dirty || self.model.is_none() {
             let model = self.build_model(&self.io, self.start_time)?;
             model.write_outputs(&self.vars, &mut self.io);
-            self.check_outputs("at initialization")?;
+            self.check_outputs(|| "at initialization".into())?;
             self.model = Some(model);
             self.dirty = false;
         }
@@ -182,12 +182,14 @@ impl<M: Model> Instance<M> {
 
     /// Outputs are finite, or the call that computed them fails and names the first that is not
     /// (large finite inputs or parameters can still overflow).
-    pub(crate) fn check_outputs(&self, when: &str) -> Result<(), Failure> {
+    /// Every Real output finite; `when` says when, for the message (made only on failure:
+    /// formatting it on every call cost more than a 0D component's step).
+    pub(crate) fn check_outputs(&self, when: impl FnOnce() -> String) -> Result<(), Failure> {
         for &vr in &self.real_outputs {
             let x = self.io.reals[vr as usize];
             if !x.is_finite() {
                 let name = self.table.get(BaseType::Real, vr).map_or("?", |v| v.name.as_str());
-                return Err(Failure::error(format!("output '{name}' became {x} {when}")));
+                return Err(Failure::error(format!("output '{name}' became {x} {}", when())));
             }
         }
         Ok(())

@@ -54,6 +54,7 @@ pub(crate) fn terminate(runner: &mut Runner) {
 /// its previous summary included).
 pub fn run(loaded: &LoadedScene, bound: Bound, opts: &Options) -> Result<Summary, String> {
     let started = Instant::now();
+    let rate = crate::clock::Rate::start();
     let dir = &opts.out_dir;
     let identity = Identity::of(loaded, &bound);
     let mut summary = Summary::running(&loaded.name);
@@ -92,7 +93,7 @@ pub fn run(loaded: &LoadedScene, bound: Bound, opts: &Options) -> Result<Summary
             Err(f) => fail(&mut summary, f),
         }
         terminate(runner);
-        summary.time_in_components_s = runner.components.iter().map(|c| ComponentTime { name: c.name.clone(), seconds: c.time.as_secs_f64() }).collect();
+        summary.time_in_components_s = runner.components.iter().map(|c| ComponentTime { name: c.name.clone(), seconds: rate.seconds(c.time) }).collect();
     }
     if summary.status == Status::Running {
         summary.status = Status::Ok;
@@ -167,8 +168,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
         }
         let t = runner.time_of_step(k + 1);
         FieldMax::update(&mut summary.residual_max, t, &residuals);
-        let mut line = vec![t, iterations as f64];
-        line.extend(residuals.iter().flat_map(|r| [r.absolute, r.relative]));
+        let line = [t, iterations as f64].into_iter().chain(residuals.iter().flat_map(|r| [r.absolute, r.relative]));
         if let Err(e) = coupling.row(line) {
             outcome = Err(io_failure(coupling.path(), e));
             break;

@@ -3,6 +3,7 @@
 
 mod bind;
 mod checkpoint;
+mod clock;
 mod coupling;
 mod demo;
 mod driver;

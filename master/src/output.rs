@@ -68,8 +68,17 @@ impl CsvFile {
 
     /// One row of numbers, each written so that it reads back to the same bits.
     pub fn row(&mut self, values: impl IntoIterator<Item = f64>) -> std::io::Result<()> {
-        let line: Vec<String> = values.into_iter().map(|v| format!("{v:?}")).collect();
-        self.line(&line.join(","))
+        let start = self.pending.len();
+        let mut digits = zmij::Buffer::new();
+        for (k, v) in values.into_iter().enumerate() {
+            if k > 0 {
+                self.pending.push(b',');
+            }
+            self.pending.extend_from_slice(digits.format(v).as_bytes());
+        }
+        self.pending.push(b'\n');
+        self.len += (self.pending.len() - start) as u64;
+        Ok(())
     }
 
     /// Write the rows held.
@@ -201,5 +210,31 @@ impl Summary {
         let tmp = dir.join("summary.json.tmp");
         std::fs::write(&tmp, text + "\n")?;
         std::fs::rename(&tmp, dir.join("summary.json"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CsvFile;
+
+    #[test]
+    fn a_row_reads_back_to_the_same_bits() {
+        let dir = std::env::temp_dir().join(format!("csv-row-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("row.csv");
+        let values = [0.0, -0.0, 1.0, 15.0, 0.1, 1e-7, 1.6585519187719504e-5, 1e16, 1e17, 123456789012345680.0, 5e-324, f64::MAX, -2.5e-300, 106891.08769422733];
+        let mut f = CsvFile::create(&path, &["a".to_string()]).unwrap();
+        f.row(values).unwrap();
+        f.row([f64::NAN, f64::INFINITY]).unwrap();
+        f.flush().unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(f.len, text.len() as u64, "the length it books is the file's");
+        let lines: Vec<&str> = text.lines().collect();
+        let read: Vec<f64> = lines[1].split(',').map(|c| c.parse().unwrap()).collect();
+        assert_eq!(read.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), values.map(f64::to_bits));
+        // Python's float() and numpy read these spellings.
+        assert_eq!(lines[2], "NaN,inf");
+        assert!(lines[1].starts_with("0.0,-0.0,1.0,15.0,0.1,1e-7,"), "{}", lines[1]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -7,7 +7,6 @@
 //! current interface iterate), the derivative that makes the input reach it at the end of the
 //! step (DESIGN.md time convention). Otherwise the input is held.
 
-use std::time::{Duration, Instant};
 
 use fmi::import::{CallError, FmuState, Slave};
 use fmi::model_description::BaseType;
@@ -40,7 +39,8 @@ pub(crate) struct Component {
     pub name: String,
     pub slave: Slave,
     can_interpolate: bool,
-    pub time: Duration,
+    /// Time in its FMI calls, in `clock` ticks.
+    pub time: u64,
     saved: Option<FmuState>,
     pub checkpoint: Option<FmuState>,
 }
@@ -96,9 +96,9 @@ pub(crate) fn call_failed(c: &str, at: At, e: CallError) -> Failure {
 
 impl Component {
     pub(crate) fn timed<T>(&mut self, f: impl FnOnce(&mut Slave) -> Result<T, CallError>) -> Result<T, CallError> {
-        let start = Instant::now();
+        let start = crate::clock::ticks();
         let r = f(&mut self.slave);
-        self.time += start.elapsed();
+        self.time += crate::clock::ticks().saturating_sub(start);
         r
     }
 
@@ -219,7 +219,7 @@ impl Runner {
         let mut components = Vec::new();
         for bc in &bound.components {
             let slave = bc.fmu.instantiate(&bc.name, false, false).map_err(|e| Failure::error(format!("component '{}': {e}", bc.name)))?;
-            let mut comp = Component { name: bc.name.clone(), slave, can_interpolate: bc.can_interpolate_inputs(), time: Duration::ZERO, saved: None, checkpoint: None };
+            let mut comp = Component { name: bc.name.clone(), slave, can_interpolate: bc.can_interpolate_inputs(), time: 0, saved: None, checkpoint: None };
             let at = At { step: 0, t: start, iteration: 0, init: true };
             comp.timed(|s| {
                 s.setup_experiment(start, Some(stop))?;

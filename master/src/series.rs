@@ -45,9 +45,9 @@ impl Runner {
 
     /// The row of series.csv after step `step` (at time t), into `line` (without its newline).
     pub fn output_line(&mut self, step: u64, t: f64, line: &mut String) -> Result<(), Failure> {
-        use std::fmt::Write;
         line.clear();
-        let _ = write!(line, "{t:?}");
+        let mut digits = zmij::Buffer::new();
+        line.push_str(digits.format(t));
         let at = At { step, t, iteration: 0, init: false };
         for p in &self.outputs {
             let comp = &mut self.components[p.component];
@@ -66,8 +66,10 @@ impl Runner {
             if let Some(k) = cells.iter().position(|v| !v.is_finite()) {
                 return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} after step {} (t = {t})", p.name, k + 1, comp.name, cells[k], at.step)));
             }
-            for v in cells.iter() {
-                let _ = write!(line, ",{v:?}");
+            // Shortest round-trip digits, as `{:?}` writes them but several times faster.
+            for &v in cells.iter() {
+                line.push(',');
+                line.push_str(digits.format(v));
             }
         }
         Ok(())
