@@ -15,9 +15,8 @@ fn flow_driven(m: &TubeMesh, inlet: &InletProfile, backend: SpdBackend, params: 
 
 /// Steady Poiseuille flow, the exact parabola at the inlet's nodes: relative errors of the
 /// pressure gradient between L/4 and 3L/4, of the centreline velocity at mid-length, and of
-/// the mid-section's flow, against 8μQ/(πR⁴), 2Q/(πR²) and Q, with Q the flow the inlet's
-/// nodal profile carries. The section is a polygon, so the closed form itself is off by
-/// O((2π/around)²).
+/// the mid-section's flow, against 8πμQ/A², 2Q/A and Q, with Q the flow the inlet's nodal
+/// profile carries and A the area of the mesh's polygonal section.
 fn poiseuille(spec: &TubeSpec, backend: SpdBackend) -> (f64, f64, f64) {
     let r = spec.radius;
     let m = TubeMesh::sweep(&Centreline::straight(2.0), spec).unwrap();
@@ -34,7 +33,14 @@ fn poiseuille(spec: &TubeSpec, backend: SpdBackend) -> (f64, f64, f64) {
     let q = -ns.flux(&m.inlet);
     let (ka, kb, mid) = (spec.along / 4, 3 * spec.along / 4, spec.along / 2);
     let gradient = (ns.mean_pressure(&m.section(ka)) - ns.mean_pressure(&m.section(kb))) / (m.slices[kb].s - m.slices[ka].s);
-    let (g, c) = (8.0 * MU * q / (PI * r.powi(4)), 2.0 * q / (PI * r * r));
+    // The mesh's section is the inscribed polygon of `around` sides, whose area is 1.6e-3
+    // short of the circle's at 64 sides: the closed form is taken for a circle of that area.
+    // The polygon's own shape changes it by less: centreline 1.00005 × 2Q/A, flow at a given
+    // gradient 0.99920 × A²G/(8πμ) at 64 sides (`tests/python/polygon_poiseuille.py`, a 2D
+    // P1 solve on the polygon).
+    let n = spec.around as f64;
+    let area = 0.5 * n * r * r * (2.0 * PI / n).sin();
+    let (g, c) = (8.0 * PI * MU * q / (area * area), 2.0 * q / area);
     let centre = ns.state.u[m.centre_node(mid)][2];
     let flow = ns.flux(&m.section(mid));
     ((gradient - g) / g, (centre - c) / c, (flow - q) / q)
@@ -45,15 +51,16 @@ fn poiseuille_gradient_centreline_and_mass_on_refined_meshes() {
     let levels: Vec<(f64, f64, f64)> = [(16, 4, 8), (32, 8, 16), (64, 16, 32)]
         .iter()
         .map(|&(around, rings, along)| {
-            let e = poiseuille(&TubeSpec { radius: 0.5, around, rings, along }, SpdBackend::AmgCg);
+            let e = poiseuille(&TubeSpec::uniform(0.5, around, rings, along), SpdBackend::AmgCg);
             eprintln!("projection Poiseuille {around}x{rings}x{along}: gradient {:+.3e}, centreline {:+.3e}, mid-section flow {:+.3e}", e.0, e.1, e.2);
             e
         })
         .collect();
-    // Measured: gradient +4.84e-3, centreline +5.26e-3 (of which about +1.6e-3 is the
-    // 64-gon's area deficit in the closed form), flow +5e-8 on the finest mesh.
+    // Against the circle of the section's area the finest mesh is within the target of 0.5%
+    // (against the circle of radius R it was +4.84e-3 and +5.26e-3, the area deficit
+    // included), and the flow is exact to 5e-8.
     let fine = levels[2];
-    assert!(fine.0.abs() < 6e-3 && fine.1.abs() < 6e-3 && fine.2.abs() < 1e-5, "{fine:?}");
+    assert!(fine.0.abs() < 5e-3 && fine.1.abs() < 5e-3 && fine.2.abs() < 1e-5, "{fine:?}");
     let order = (levels[1].1 / levels[2].1).abs().log2();
     eprintln!("centreline error order {order:.2}");
     assert!(order > 1.5, "{order}");
@@ -61,7 +68,7 @@ fn poiseuille_gradient_centreline_and_mass_on_refined_meshes() {
 
 #[test]
 fn the_cholesky_and_multigrid_backends_agree() {
-    let spec = TubeSpec { radius: 0.5, around: 12, rings: 3, along: 8 };
+    let spec = TubeSpec::uniform(0.5, 12, 3, 8);
     let a = poiseuille(&spec, SpdBackend::Cholesky);
     let b = poiseuille(&spec, SpdBackend::AmgCg);
     eprintln!("Cholesky {a:?}, AMG-CG {b:?}");
@@ -70,7 +77,7 @@ fn the_cholesky_and_multigrid_backends_agree() {
 
 #[test]
 fn a_fluid_at_rest_in_a_bend_pushes_the_wall_with_the_pressure_times_the_end_areas() {
-    let spec = TubeSpec { radius: 0.5, around: 12, rings: 2, along: 12 };
+    let spec = TubeSpec::uniform(0.5, 12, 2, 12);
     let m = TubeMesh::sweep(&Centreline::arc(2.0, PI / 2.0, 48), &spec).unwrap();
     let p0 = 1.0e4;
     let mut ns = Projection::new(params(), SpdBackend::AmgCg, m.nodes.clone(), m.tets.clone(), Boundaries { dirichlet: m.wall_nodes.clone(), traction: vec![m.inlet.clone(), m.outlet.clone()], ..Default::default() }).unwrap();
@@ -93,7 +100,7 @@ fn a_fluid_at_rest_in_a_bend_pushes_the_wall_with_the_pressure_times_the_end_are
 fn the_outflow_equals_the_inflow_through_a_moving_wall() {
     // The wall moves outward with a prescribed normal speed, the inlet carries Q: the flow out
     // of the outlet is Q minus the wall's swept-volume rate, to the solvers' tolerance.
-    let spec = TubeSpec { radius: 0.5, around: 12, rings: 3, along: 10 };
+    let spec = TubeSpec::uniform(0.5, 12, 3, 10);
     let m = TubeMesh::sweep(&Centreline::straight(2.0), &spec).unwrap();
     let inlet = InletProfile::new(&m, Profile::Parabolic);
     let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, NsParams { rho: 1.0, mu: 0.03, ..params() });
@@ -123,7 +130,7 @@ fn the_outflow_equals_the_inflow_through_a_moving_wall() {
 
 #[test]
 fn a_repeated_step_reuses_the_velocity_step_and_matches_a_fresh_one() {
-    let spec = TubeSpec { radius: 0.5, around: 12, rings: 3, along: 8 };
+    let spec = TubeSpec::uniform(0.5, 12, 3, 8);
     let m = TubeMesh::sweep(&Centreline::straight(2.0), &spec).unwrap();
     let inlet = InletProfile::new(&m, Profile::Parabolic);
     let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, params());
@@ -224,7 +231,7 @@ fn the_womersley_time_error_falls_at_second_order() {
     // The time error alone: one period at 10 to 80 steps against 320 steps on the same
     // 24x8x8 mesh, at the ten instants all runs share. Relative to each quantity's largest
     // value over the period.
-    let spec = TubeSpec { radius: 0.5, around: 24, rings: 8, along: 8 };
+    let spec = TubeSpec::uniform(0.5, 24, 8, 8);
     let counts = [10, 20, 40, 80, 320];
     let runs: Vec<Vec<[f64; 3]>> = counts.iter().map(|&n| womersley_series(&spec, n, 1, 2.0).into_iter().map(|(x, _)| x).collect()).collect();
     let reference = &runs[counts.len() - 1];
@@ -257,7 +264,7 @@ fn the_womersley_time_error_falls_at_second_order() {
 
 #[test]
 fn womersley_flow_within_one_and_a_half_percent() {
-    let spec = TubeSpec { radius: 0.5, around: 48, rings: 16, along: 8 };
+    let spec = TubeSpec::uniform(0.5, 48, 16, 8);
     let (flow, centre, gradient) = womersley(&spec, 40, 2, 2.0);
     eprintln!("projection Womersley α = 5, Q = 2 + 2 sin ωt, 48x16x8, 40 steps per period: L2 errors flow {flow:.3e}, centreline {centre:.3e}, pressure gradient {gradient:.3e}");
     assert!(flow < 0.015 && centre < 0.015 && gradient < 0.015, "{flow} {centre} {gradient}");
@@ -271,7 +278,7 @@ fn a_flow_started_at_large_steps_settles_to_poiseuille() {
     // after 30 steps). Measured now: settled to 102.3 by step 20, a drop within 6% of
     // Poiseuille's 8μLQ/(πR⁴) = 2.44 on this coarse section, drifting by 0.08 over the last ten
     // steps as the boundary layer develops.
-    let spec = TubeSpec { radius: 0.5, around: 24, rings: 8, along: 8 };
+    let spec = TubeSpec::uniform(0.5, 24, 8, 8);
     let m = TubeMesh::sweep(&Centreline::straight(1.0), &spec).unwrap();
     let inlet = InletProfile::new(&m, Profile::Parabolic);
     let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, params());
@@ -297,7 +304,7 @@ fn the_nodal_wall_force_of_a_shear_flow_is_its_traction_integrated_against_each_
     // exactly: each wall node's force is ∫ (p0 n − μ ∇u n) φ_a over the wall, by triangle.
     // Flow enters through parts of both ends, where backflow stabilization would change the
     // traction; it is off here.
-    let spec = TubeSpec { radius: 0.5, around: 12, rings: 3, along: 8 };
+    let spec = TubeSpec::uniform(0.5, 12, 3, 8);
     let m = TubeMesh::sweep(&Centreline::straight(2.0), &spec).unwrap();
     let (gamma, p0) = (50.0, 2.0e3);
     let field = |p: Point| [0.0, 0.0, gamma * p[0]];
