@@ -33,7 +33,7 @@ fn peak_rss() -> f64 {
 }
 
 fn tube(rings: usize) -> (TubeMesh, Boundaries) {
-    let m = TubeMesh::sweep(&Centreline::straight(5.0), &TubeSpec { radius: 0.5, around: 4 * rings, rings, along: 10 * rings }).unwrap();
+    let m = TubeMesh::sweep(&Centreline::straight(5.0), &TubeSpec::uniform(0.5, 4 * rings, rings, 10 * rings)).unwrap();
     let b = Boundaries { dirichlet: m.wall_nodes.clone(), traction: vec![m.outlet.clone(), m.inlet.clone()], inflow: vec![1] };
     (m, b)
 }

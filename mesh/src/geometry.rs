@@ -24,6 +24,8 @@ struct RawGeometry {
     rings: usize,
     #[serde(default = "default_along")]
     along: usize,
+    #[serde(default = "default_wall_layer")]
+    wall_layer: f64,
     #[serde(default)]
     probes: Vec<f64>,
     #[serde(default)]
@@ -57,11 +59,14 @@ fn default_rings() -> usize {
 fn default_along() -> usize {
     40
 }
+fn default_wall_layer() -> f64 {
+    1.0
+}
 
 /// The tube's centreline is one of: a straight tube of `length`; a bend of that arc length on
 /// a circle of `bend_radius` (cm); or `centreline = [[x, y, z], ...]`, a polyline, or with
-/// `spline = true` a Catmull–Rom spline through those points. `around`, `rings`, `along` as
-/// in [`TubeSpec`]; probes at arc lengths (cm); outlet `ports` on the wall.
+/// `spline = true` a Catmull–Rom spline through those points. `around`, `rings`, `along` and
+/// `wall_layer` (1 by default) as in [`TubeSpec`]; probes at arc lengths (cm); outlet `ports` on the wall.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "RawGeometry")]
 pub struct TubeGeometry {
@@ -135,7 +140,8 @@ impl TryFrom<RawGeometry> for TubeGeometry {
         if let Some(s) = r.probes.iter().find(|s| !(0.0..=length).contains(*s)) {
             return Err(format!("probe at s = {s} is outside the tube [0, {length}]"));
         }
-        let spec = TubeSpec { radius: r.radius, around: r.around, rings: r.rings, along: r.along };
+        let spec = TubeSpec { radius: r.radius, around: r.around, rings: r.rings, along: r.along, wall_layer: r.wall_layer };
+        spec.ring_fractions()?;
         for p in &r.ports {
             if !(0.0..=length).contains(&p.s) || !(p.radius > 0.0) || !p.angle.is_finite() {
                 return Err(format!("port '{}': needs s within [0, {length}], a finite angle and a positive radius (got s = {}, angle = {}, radius = {})", p.name, p.s, p.angle, p.radius));
@@ -165,6 +171,7 @@ impl Default for TubeGeometry {
             around: default_around(),
             rings: default_rings(),
             along: default_along(),
+            wall_layer: default_wall_layer(),
             probes: Vec::new(),
             ports: Vec::new(),
         };

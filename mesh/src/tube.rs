@@ -140,6 +140,49 @@ pub struct TubeSpec {
     pub rings: usize,
     /// Cells along the centreline.
     pub along: usize,
+    /// The wall ring's thickness over the uniform R/rings: 1 spaces the rings evenly; below 1
+    /// they thin geometrically towards the wall, to resolve the boundary layer there.
+    pub wall_layer: f64,
+}
+
+impl TubeSpec {
+    /// Uniform rings.
+    pub fn uniform(radius: f64, around: usize, rings: usize, along: usize) -> TubeSpec {
+        TubeSpec { radius, around, rings, along, wall_layer: 1.0 }
+    }
+
+    /// Each ring's radius over R, centre to wall (`rings` values, the last 1). With
+    /// `wall_layer` = w < 1 the thicknesses from the wall inward are t, t q, t q², … with
+    /// t = w/rings and q > 1 such that they add up to 1.
+    pub fn ring_fractions(&self) -> Result<Vec<f64>, String> {
+        let (n, w) = (self.rings, self.wall_layer);
+        if !(w > 0.0 && w <= 1.0) {
+            return Err(format!("wall_layer = {w}: must be in (0, 1] (the wall ring's thickness over the uniform one)"));
+        }
+        if w == 1.0 {
+            return Ok((1..=n).map(|r| r as f64 / n as f64).collect());
+        }
+        if n < 2 {
+            return Err(format!("wall_layer = {w} needs rings ≥ 2 (one ring spans the whole radius)"));
+        }
+        let t = w / n as f64;
+        let total = |q: f64| (0..n).map(|k| t * q.powi(k as i32)).sum::<f64>();
+        // total(1) = w < 1 and total grows with q; the innermost thickness t q^(n−1) ≤ 1 bounds q.
+        let (mut lo, mut hi) = (1.0, (1.0 / t).powf(1.0 / (n as f64 - 1.0)) + 1.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if total(mid) < 1.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let q = 0.5 * (lo + hi);
+        // Ring r sits inside the n − r wall-side layers.
+        let mut fractions: Vec<f64> = (1..n).map(|r| 1.0 - (0..n - r).map(|k| t * q.powi(k as i32)).sum::<f64>()).collect();
+        fractions.push(1.0);
+        Ok(fractions)
+    }
 }
 
 /// A tube mesh: nodes, tetrahedra, boundary triangles by region, and the wall's node order.
@@ -178,6 +221,7 @@ impl TubeMesh {
         if line.points.len() < 2 || !(line.length() > 0.0) {
             return Err("the centreline needs at least two distinct points".into());
         }
+        let fractions = spec.ring_fractions()?;
         let length = line.length();
         let per_slice = 1 + spec.rings * spec.around;
         let mut nodes = Vec::with_capacity(per_slice * (spec.along + 1));
@@ -196,7 +240,7 @@ impl TubeMesh {
             let binormal = cross(t, normal);
             nodes.push(centre);
             for r in 1..=spec.rings {
-                let rho = spec.radius * r as f64 / spec.rings as f64;
+                let rho = spec.radius * fractions[r - 1];
                 for a in 0..spec.around {
                     let phi = 2.0 * PI * a as f64 / spec.around as f64;
                     let offset = add(scale(normal, rho * phi.cos()), scale(binormal, rho * phi.sin()));
@@ -365,8 +409,35 @@ pub fn triangle_normal(nodes: &[Point], t: [usize; 3]) -> Point {
 mod tests {
     use super::*;
 
+    #[test]
+    fn graded_rings_thin_geometrically_towards_the_wall() {
+        let s = TubeSpec { wall_layer: 0.2, ..TubeSpec::uniform(0.5, 16, 6, 10) };
+        let f = s.ring_fractions().unwrap();
+        assert_eq!(f.len(), 6);
+        assert_eq!(f[5], 1.0);
+        let thickness: Vec<f64> = (0..6).map(|k| f[5 - k] - if k == 5 { 0.0 } else { f[4 - k] }).collect();
+        // The wall ring is 0.2 of the uniform 1/6; each next one inward a fixed ratio thicker.
+        assert!((thickness[0] - 0.2 / 6.0).abs() < 1e-12, "{thickness:?}");
+        let q = thickness[1] / thickness[0];
+        assert!(q > 1.0 && thickness.windows(2).all(|w| (w[1] / w[0] - q).abs() < 1e-9), "{thickness:?}");
+        assert!(f.windows(2).all(|w| w[1] > w[0]) && f[0] > 0.0);
+        // The mesh keeps its wall on the radius and its volume (the polygon's, to 1e-12).
+        let m = TubeMesh::sweep(&Centreline::straight(1.0), &s).unwrap();
+        assert!(m.tets.iter().all(|t| signed_volume(&m.nodes, *t) > 0.0));
+        assert!((m.volume() - polygon_area(&s)).abs() < 1e-12, "{} vs {}", m.volume(), polygon_area(&s));
+        for &i in &m.wall_nodes {
+            let p = m.nodes[i];
+            assert!(((p[0] * p[0] + p[1] * p[1]).sqrt() - 0.5).abs() < 1e-12);
+        }
+        assert_eq!(TubeSpec::uniform(0.5, 16, 4, 10).ring_fractions().unwrap(), vec![0.25, 0.5, 0.75, 1.0]);
+        for bad in [0.0, 1.5, f64::NAN] {
+            assert!(TubeSpec { wall_layer: bad, ..s.clone() }.ring_fractions().unwrap_err().contains("wall_layer"));
+        }
+        assert!(TubeSpec { wall_layer: 0.5, ..TubeSpec::uniform(0.5, 16, 1, 10) }.ring_fractions().unwrap_err().contains("rings ≥ 2"));
+    }
+
     fn spec() -> TubeSpec {
-        TubeSpec { radius: 0.5, around: 16, rings: 3, along: 20 }
+        TubeSpec::uniform(0.5, 16, 3, 20)
     }
 
     /// Area of the regular polygon of the section.
@@ -460,7 +531,7 @@ mod tests {
 
     #[test]
     fn quality_of_the_default_resolution_is_pinned() {
-        let m = TubeMesh::sweep(&Centreline::straight(5.0), &TubeSpec { radius: 0.5, around: 16, rings: 4, along: 40 }).unwrap();
+        let m = TubeMesh::sweep(&Centreline::straight(5.0), &TubeSpec::uniform(0.5, 16, 4, 40)).unwrap();
         let q = crate::quality::quality(&m.nodes, &m.tets);
         assert_eq!(q.inverted, 0);
         // The narrowest elements are those of the centre fan; pinned so that a change shows.

@@ -8,7 +8,7 @@ const R: f64 = 0.5;
 const H: f64 = 0.1;
 
 fn tube(around: usize, along: usize) -> TubeMesh {
-    TubeMesh::sweep(&Centreline::straight(5.0), &TubeSpec { radius: R, around, rings: 1, along }).unwrap()
+    TubeMesh::sweep(&Centreline::straight(5.0), &TubeSpec::uniform(R, around, 1, along)).unwrap()
 }
 
 /// The consistent nodal force of a uniform pressure p on the wall: p ∫ φ n.

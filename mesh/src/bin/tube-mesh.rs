@@ -34,6 +34,10 @@ struct Args {
     /// Cells along the centreline.
     #[arg(long, default_value_t = 40)]
     along: usize,
+    /// The wall ring's thickness over the uniform one, in (0, 1]: below 1 the rings thin
+    /// geometrically towards the wall (a boundary-layer mesh).
+    #[arg(long, default_value_t = 1.0)]
+    wall_layer: f64,
     /// Output folder.
     #[arg(long, default_value = "mesh-out")]
     out: PathBuf,
@@ -45,7 +49,7 @@ fn main() -> ExitCode {
         Some(r) => Centreline::arc(r, a.bend_angle.to_radians(), 4 * a.along),
         None => Centreline::straight(a.length),
     };
-    let spec = TubeSpec { radius: a.radius, around: a.around, rings: a.rings, along: a.along };
+    let spec = TubeSpec { wall_layer: a.wall_layer, ..TubeSpec::uniform(a.radius, a.around, a.rings, a.along) };
     let m = match TubeMesh::sweep(&line, &spec) {
         Ok(m) => m,
         Err(e) => {
