@@ -256,6 +256,10 @@ mod tests {
         assert_eq!(m.nodes.len(), 41 * 65);
         let bad: Result<TubeGeometry, _> = toml::from_str("probes = [6.0]");
         assert!(bad.unwrap_err().to_string().contains("outside the tube"));
+        let graded: TubeGeometry = toml::from_str("wall_layer = 0.2").unwrap();
+        assert_eq!(graded.spec.wall_layer, 0.2);
+        let bad: Result<TubeGeometry, _> = toml::from_str("wall_layer = 1.5");
+        assert!(bad.unwrap_err().to_string().contains("wall_layer = 1.5: must be in (0, 1]"));
         let bad: Result<TubeGeometry, _> = toml::from_str("radius = 0.5\nbend_radius = 0.4");
         assert!(bad.unwrap_err().to_string().contains("bend_radius"));
         let bad: Result<TubeGeometry, _> = toml::from_str("arround = 3");
