@@ -181,9 +181,9 @@ impl<M: Model> Instance<M> {
     }
 
     /// Outputs are finite, or the call that computed them fails and names the first that is not
-    /// (large finite inputs or parameters can still overflow).
-    /// Every Real output finite; `when` says when, for the message (made only on failure:
-    /// formatting it on every call cost more than a 0D component's step).
+    /// (large finite inputs or parameters can still overflow). `when` says when, for the
+    /// message; it is made only on failure (formatting it on every call cost more than a 0D
+    /// component's step).
     pub(crate) fn check_outputs(&self, when: impl FnOnce() -> String) -> Result<(), Failure> {
         for &vr in &self.real_outputs {
             let x = self.io.reals[vr as usize];

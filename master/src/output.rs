@@ -234,7 +234,7 @@ mod tests {
         assert_eq!(read.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), values.map(f64::to_bits));
         // Python's float() and numpy read these spellings.
         assert_eq!(lines[2], "NaN,inf");
-        assert!(lines[1].starts_with("0.0,-0.0,1.0,15.0,0.1,1e-7,"), "{}", lines[1]);
+        assert!(lines[1].starts_with("0.0,-0.0,1.0,15.0,0.1,1e-7,0.000016585519187719504,1e+16,1e+17,"), "{}", lines[1]);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -66,7 +66,8 @@ impl Runner {
             if let Some(k) = cells.iter().position(|v| !v.is_finite()) {
                 return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} after step {} (t = {t})", p.name, k + 1, comp.name, cells[k], at.step)));
             }
-            // Shortest round-trip digits, as `{:?}` writes them but several times faster.
+            // Shortest round-trip digits (zmij): the digits of `{:?}`, several times faster; the
+            // spelling differs for 1e-5 ≤ |v| < 1e-4 (fixed, 0.0000166) and |v| ≥ 1e16 (1e+16).
             for &v in cells.iter() {
                 line.push(',');
                 line.push_str(digits.format(v));
