@@ -3,6 +3,10 @@
 //! of what the summary booked to the components. On x86-64 with an invariant time-stamp
 //! counter (CPUID 8000_0007h, EDX bit 8) a read is `rdtsc`; elsewhere it is nanoseconds of
 //! `Instant`. Ticks become seconds at the rate measured over the run against `Instant`.
+//! An invariant counter runs at one rate on every core; a call that moves between cores of
+//! one socket reads counters the kernel keeps in step. (Across sockets, or under a kernel that
+//! has marked the counter unstable, an interval could come out short; `saturating_sub` then
+//! books 0 rather than wrapping.)
 
 use std::sync::OnceLock;
 use std::time::Instant;

@@ -259,7 +259,7 @@ mod tests {
         let graded: TubeGeometry = toml::from_str("wall_layer = 0.2").unwrap();
         assert_eq!(graded.spec.wall_layer, 0.2);
         let bad: Result<TubeGeometry, _> = toml::from_str("wall_layer = 1.5");
-        assert!(bad.unwrap_err().to_string().contains("wall_layer = 1.5: must be in (0, 1]"));
+        assert!(bad.unwrap_err().to_string().contains("wall_layer = 1.5: must be in [0.001, 1]"));
         let bad: Result<TubeGeometry, _> = toml::from_str("radius = 0.5\nbend_radius = 0.4");
         assert!(bad.unwrap_err().to_string().contains("bend_radius"));
         let bad: Result<TubeGeometry, _> = toml::from_str("arround = 3");

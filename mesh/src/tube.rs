@@ -140,8 +140,9 @@ pub struct TubeSpec {
     pub rings: usize,
     /// Cells along the centreline.
     pub along: usize,
-    /// The wall ring's thickness over the uniform R/rings: 1 spaces the rings evenly; below 1
-    /// they thin geometrically towards the wall, to resolve the boundary layer there.
+    /// The wall ring's thickness over the uniform R/rings, in [0.001, 1]: 1 spaces the rings
+    /// evenly; below 1 they thin geometrically towards the wall, to resolve the boundary layer
+    /// there.
     pub wall_layer: f64,
 }
 
@@ -156,8 +157,8 @@ impl TubeSpec {
     /// t = w/rings and q > 1 such that they add up to 1.
     pub fn ring_fractions(&self) -> Result<Vec<f64>, String> {
         let (n, w) = (self.rings, self.wall_layer);
-        if !(w > 0.0 && w <= 1.0) {
-            return Err(format!("wall_layer = {w}: must be in (0, 1] (the wall ring's thickness over the uniform one)"));
+        if !(w >= 1e-3 && w <= 1.0) {
+            return Err(format!("wall_layer = {w}: must be in [0.001, 1] (the wall ring's thickness over the uniform one)"));
         }
         if w == 1.0 {
             return Ok((1..=n).map(|r| r as f64 / n as f64).collect());
@@ -430,7 +431,7 @@ mod tests {
             assert!(((p[0] * p[0] + p[1] * p[1]).sqrt() - 0.5).abs() < 1e-12);
         }
         assert_eq!(TubeSpec::uniform(0.5, 16, 4, 10).ring_fractions().unwrap(), vec![0.25, 0.5, 0.75, 1.0]);
-        for bad in [0.0, 1.5, f64::NAN] {
+        for bad in [0.0, 1e-300, 1.5, f64::NAN] {
             assert!(TubeSpec { wall_layer: bad, ..s.clone() }.ring_fractions().unwrap_err().contains("wall_layer"));
         }
         assert!(TubeSpec { wall_layer: 0.5, ..TubeSpec::uniform(0.5, 16, 1, 10) }.ring_fractions().unwrap_err().contains("rings ≥ 2"));

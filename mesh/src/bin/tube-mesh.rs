@@ -34,7 +34,7 @@ struct Args {
     /// Cells along the centreline.
     #[arg(long, default_value_t = 40)]
     along: usize,
-    /// The wall ring's thickness over the uniform one, in (0, 1]: below 1 the rings thin
+    /// The wall ring's thickness over the uniform one, in [0.001, 1]: below 1 the rings thin
     /// geometrically towards the wall (a boundary-layer mesh).
     #[arg(long, default_value_t = 1.0)]
     wall_layer: f64,
