@@ -7,7 +7,6 @@
 //! current interface iterate), the derivative that makes the input reach it at the end of the
 //! step (DESIGN.md time convention). Otherwise the input is held.
 
-
 use fmi::import::{CallError, FmuState, Slave};
 use fmi::model_description::BaseType;
 use serde::{Deserialize, Serialize};

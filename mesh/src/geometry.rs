@@ -66,7 +66,8 @@ fn default_wall_layer() -> f64 {
 /// The tube's centreline is one of: a straight tube of `length`; a bend of that arc length on
 /// a circle of `bend_radius` (cm); or `centreline = [[x, y, z], ...]`, a polyline, or with
 /// `spline = true` a Catmull–Rom spline through those points. `around`, `rings`, `along` and
-/// `wall_layer` (1 by default) as in [`TubeSpec`]; probes at arc lengths (cm); outlet `ports` on the wall.
+/// `wall_layer` (1 by default) as in [`TubeSpec`]; probes at arc lengths (cm); outlet `ports`
+/// on the wall.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "RawGeometry")]
 pub struct TubeGeometry {

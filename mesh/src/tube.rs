@@ -179,9 +179,11 @@ impl TubeSpec {
             }
         }
         let q = 0.5 * (lo + hi);
-        // Ring r sits inside the n − r wall-side layers.
-        let mut fractions: Vec<f64> = (1..n).map(|r| 1.0 - (0..n - r).map(|k| t * q.powi(k as i32)).sum::<f64>()).collect();
-        fractions.push(1.0);
+        // From the wall inward, each ring sits one layer further in; the wall ring is exactly 1.
+        let mut fractions = vec![1.0; n];
+        for k in (0..n - 1).rev() {
+            fractions[k] = fractions[k + 1] - t * q.powi((n - 2 - k) as i32);
+        }
         Ok(fractions)
     }
 }

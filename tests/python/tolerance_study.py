@@ -43,7 +43,8 @@ def main(args):
     sets = [a for k, a in enumerate(args) if k > 0 and args[k - 1] == "--set"]
     with tempfile.TemporaryDirectory() as d:
         def run(label, extra, rel, absolute=None):
-            s = run_scene(with_tolerance(scene, d, rel, absolute), Path(d) / label, 0.01, sets + extra, check=True)
+            # Unchecked, so that a failed run says why through its summary.
+            s = run_scene(with_tolerance(scene, d, rel, absolute), Path(d) / label, 0.01, sets + extra)
             if s["status"] != "ok":
                 raise SystemExit(f"{label}: {s['status']}: {s.get('message')}")
             return s, read_series(Path(d) / label)

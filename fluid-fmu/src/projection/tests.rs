@@ -33,14 +33,14 @@ fn poiseuille(spec: &TubeSpec, backend: SpdBackend) -> (f64, f64, f64) {
     let q = -ns.flux(&m.inlet);
     let (ka, kb, mid) = (spec.along / 4, 3 * spec.along / 4, spec.along / 2);
     let gradient = (ns.mean_pressure(&m.section(ka)) - ns.mean_pressure(&m.section(kb))) / (m.slices[kb].s - m.slices[ka].s);
-    // The mesh's section is the inscribed polygon of `around` sides, whose area is 1.6e-3
-    // short of the circle's at 64 sides: the closed form is taken for a circle of that area.
+    // The mesh's section is the inscribed polygon of `around` sides, whose area (the mesh's
+    // volume over its length) is 1.6e-3 short of the circle's at 64 sides: the closed form is
+    // taken for a circle of that area.
     // The polygon's own shape changes it by far less: centreline 1.00004 × 2Q/A, flow at a
     // given gradient 0.99996 × A²G/(8πμ) at 64 sides (`tests/python/polygon_poiseuille.py`,
     // a 2D P1 solve on the polygon; for a square it gives 1.0496 and 0.8815, where the
     // series solution gives 1.048 and 0.883).
-    let n = spec.around as f64;
-    let area = 0.5 * n * r * r * (2.0 * PI / n).sin();
+    let area = m.volume() / m.slices[spec.along].s;
     let (g, c) = (8.0 * PI * MU * q / (area * area), 2.0 * q / area);
     let centre = ns.state.u[m.centre_node(mid)][2];
     let flow = ns.flux(&m.section(mid));
