@@ -212,7 +212,7 @@ impl Runner {
         let acceleration = match c.acceleration {
             AccelerationKind::Constant => Acceleration::Constant(Constant { omega: c.omega }),
             AccelerationKind::Aitken => Acceleration::Aitken(Aitken::new(c.omega)),
-            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter).with_max_columns(c.max_columns).with_fields(fields.iter().map(|f| f.range.clone()).collect())),
+            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter).with_max_columns(c.max_columns).with_fields(fields.clone())),
         };
 
         let mut components = Vec::new();
@@ -476,7 +476,7 @@ impl Runner {
                             };
                             format!("the residual grew from {first:.3e} to {last:.3e}: the iteration diverges ({advice})")
                         } else {
-                            format!("the residual fell from {first:.3e} to {last:.3e}, not below the tolerance (raise coupling.max_iterations or relax the tolerances)")
+                            format!("the residual fell from {first:.3e} to {last:.3e}, not below the tolerance (raise coupling.max_iterations or relax the tolerances{})", near_zero_hint(&self.fields, &residuals))
                         };
                         return Err(Failure::diverged(format!(
                             "not converged in {} iterations at step {k} (t = {t}); {trend}{}{}; coupling.on_max_iterations = \"accept\" would go on",
@@ -545,6 +545,16 @@ fn largest(fields: &[Field], residuals: &[FieldResidual]) -> String {
         Some((f, _)) => format!("; field '{}'", f.name),
         None => String::new(),
     }
+}
+
+/// A field that misses only a relative tolerance may be one whose values are near zero (an
+/// outlet pressure that starts at 0), which no relative measure can meet: name it.
+fn near_zero_hint(fields: &[Field], residuals: &[FieldResidual]) -> String {
+    let names: Vec<String> = fields.iter().zip(residuals).filter(|(f, r)| f.absolute.is_none() && !f.converged(r)).map(|(f, _)| format!("'{}'", f.name)).collect();
+    if names.is_empty() {
+        return String::new();
+    }
+    format!("; {} has only a relative tolerance, which a field near zero cannot meet: give it an absolute one in [[coupling.convergence]]", names.join(", "))
 }
 
 fn describe(history: &[f64]) -> String {

@@ -14,7 +14,7 @@ fn the_elastic_tube_converges_with_iqn_ils_in_a_few_iterations_per_step() {
     assert!(out.status.success(), "{}", stderr(&out));
     let s = summary(&dir);
     assert_eq!(s["steps"], 100);
-    assert_eq!(s["iterations_total"], 547, "mean {}", s["iterations_mean"]);
+    assert_eq!(s["iterations_total"], 544, "mean {}", s["iterations_mean"]);
     let (_, rows) = csv(&dir.join("coupling.csv"));
     let most = rows.iter().map(|r| r[1]).fold(0.0, f64::max);
     assert!(most <= 20.0, "at most {most} iterations in a step");

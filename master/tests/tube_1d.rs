@@ -36,7 +36,45 @@ fn the_wave_travels_at_the_tube_law_speed_and_volume_is_conserved() {
     // IQN-ILS with reuse of 8 steps: pinned, so that a change that slows convergence shows.
     let s = summary(&dir);
     assert_eq!(s["steps"], 400);
-    assert_eq!(s["iterations_total"], 2001, "mean {}", s["iterations_mean"]);
+    assert_eq!(s["iterations_total"], 1980, "mean {}", s["iterations_mean"]);
+}
+
+/// The outlet as an RCR (Rp the characteristic impedance), inside or outside the implicit group.
+const RCR_OUTLET: &str = "components.outlet={ fmu = \"rcr\", parameters = { Rp = 731.06, Rd = 7310.6, C = 1e-4, Pd = 0.0, P0 = 0.0 } }";
+const OUTLET_COLUMNS: &str = "output.variables=[\"fluid.probe[3].pressure\", \"fluid.outlet.flow\", \"outlet.pressure\"]";
+
+#[test]
+fn an_rcr_outlet_inside_the_implicit_group_converges_and_agrees_with_the_staggered_one() {
+    // Inside the group the fluid takes the RCR's pressure as given (outlet_robin = 0) and the
+    // master iterates it with the wall's area. The outlet pressure starts at 0, so it needs an
+    // absolute tolerance; IQN-ILS weighs each field by the residual its tolerance accepts.
+    // Before, the weights were 1/‖H(x)‖ of the step's first image, and the run diverged at
+    // step 0 (and, with P0 = 1e4, at 9.45 ms, where the first image of the outlet pressure
+    // passed near zero).
+    let implicit = scratch("tube-1d-rcr-implicit");
+    let out = run(&scene(), &implicit, &[
+        "--set", RCR_OUTLET, "--set", OUTLET_COLUMNS,
+        "--set", "components.fluid.parameters={ rho = 1.0, K_R = 0.7539822368615503, inlet_mode = 1, outlet_robin = 0 }",
+        "--set", "coupling.group=[\"fluid\", \"wall\", \"outlet\"]",
+        "--set", "coupling.convergence=[{ field = \"wall.wall.area\", relative = 1e-9 }, { field = \"outlet.pressure\", relative = 1e-6, absolute = 1e-3 }]",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let staggered = scratch("tube-1d-rcr-staggered");
+    let out = run(&scene(), &staggered, &["--set", RCR_OUTLET, "--set", OUTLET_COLUMNS]);
+    assert!(out.status.success(), "{}", stderr(&out));
+
+    // The staggered outlet corrects a held pressure by Rp ΔQ, exact for the resistance but a
+    // step behind on the capacitor: the two differ by 1.7e-4 (relative L2) over the run.
+    let ((h, a), (_, b)) = (csv(&implicit.join("series.csv")), csv(&staggered.join("series.csv")));
+    for name in ["fluid.probe[3].pressure", "fluid.outlet.flow", "outlet.pressure"] {
+        let c = column(&h, name);
+        let diff: f64 = a.iter().zip(&b).map(|(x, y)| (x[c] - y[c]).powi(2)).sum::<f64>().sqrt();
+        let scale: f64 = b.iter().map(|y| y[c] * y[c]).sum::<f64>().sqrt();
+        eprintln!("tube-1d, RCR outlet: {name} implicit against staggered {:.2e}", diff / scale);
+        assert!(diff < 5e-4 * scale, "{name}: relative L2 difference {}", diff / scale);
+    }
+    // Pinned: 5.21 iterations per step inside the group (the staggered outlet: 4.96).
+    assert_eq!(summary(&implicit)["iterations_total"], 2083, "mean {}", summary(&implicit)["iterations_mean"]);
 }
 
 #[test]

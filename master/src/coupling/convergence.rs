@@ -3,10 +3,12 @@
 
 use std::ops::Range;
 
+use serde::{Deserialize, Serialize};
+
 use super::norm;
 
 /// One interface field: a named slice of the interface vector and its measure.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Field {
     pub name: String,
     pub range: Range<usize>,
@@ -26,6 +28,12 @@ impl Field {
         let absolute = x_tilde[self.range.clone()].iter().zip(&x[self.range.clone()]).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
         let scale = norm(&x_tilde[self.range.clone()]);
         FieldResidual { absolute, relative: if scale > 0.0 { absolute / scale } else { absolute } }
+    }
+
+    /// The residual norm the measure accepts for a field of norm `scale`: the larger of the
+    /// absolute tolerance and the relative one times the scale (0 if neither is set).
+    pub fn tolerance(&self, scale: f64) -> f64 {
+        self.absolute.unwrap_or(0.0).max(self.relative.unwrap_or(0.0) * scale)
     }
 
     pub fn converged(&self, r: &FieldResidual) -> bool {

@@ -6,9 +6,10 @@
 //! first iteration of a step without any column is a constant relaxation. For an affine H
 //! of dimension n the method is equivalent to GMRES and converges in at most n + 1 iterations.
 //!
-//! Fields of different magnitude (an area near 1 cm², a pressure near 10⁴ dyn/cm²) are weighed
-//! alike: the least-squares rows of each field are scaled by 1/‖H(x)‖ of that field at the
-//! first iteration of the step.
+//! Fields of different magnitude (an area near 1 cm², a pressure near 10⁴ dyn/cm²) and
+//! tolerance are weighed by what their convergence measures accept: the least-squares rows of
+//! each field are scaled by 1 / max(absolute, relative · ‖x‖) of that field at the first
+//! iteration of the step (`compute_weights`).
 //!
 //! QR filter: the columns are orthogonalized newest first; a column whose new direction is
 //! shorter than `filter` times its length is nearly dependent on newer ones and is dropped.
@@ -19,6 +20,7 @@ use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
+use super::convergence::Field;
 use super::norm;
 use super::qr::Qr;
 
@@ -37,8 +39,8 @@ pub struct IqnIls {
     /// Columns of past steps, newest step first.
     past: VecDeque<Vec<(Vec<f64>, Vec<f64>)>>,
     previous: Option<(Vec<f64>, Vec<f64>)>,
-    /// Interface fields (ranges of the vector) and this step's row weights.
-    fields: Vec<std::ops::Range<usize>>,
+    /// Interface fields (ranges of the vector and their tolerances) and this step's row weights.
+    fields: Vec<Field>,
     weights: Vec<f64>,
     /// This step's factorization of the weighted Δr columns; rebuilt at a step's first
     /// iteration, so a checkpoint (taken between steps) need not hold it.
@@ -56,18 +58,25 @@ impl IqnIls {
         self
     }
 
-    /// The interface fields, each scaled on its own in the least-squares problem.
-    pub fn with_fields(mut self, fields: Vec<std::ops::Range<usize>>) -> Self {
+    /// The interface fields, each weighed by its own tolerance in the least-squares problem.
+    pub fn with_fields(mut self, fields: Vec<Field>) -> Self {
         self.fields = fields;
         self
     }
 
-    fn compute_weights(&mut self, x_tilde: &[f64]) {
+    /// Each field's rows are weighed by the inverse of the residual its convergence measure
+    /// accepts, so that the least-squares problem minimizes what the convergence test measures:
+    /// every field is converged when its weighted residual is at most 1. The scale of a field is
+    /// the larger norm of the iterate (the prediction) and its image: the image of a step's first
+    /// iterate is far from converged and can pass near zero (an outlet pressure whose flow has
+    /// the wrong sign at the first pass), and a weight from it alone swamped the other fields.
+    fn compute_weights(&mut self, x: &[f64], x_tilde: &[f64]) {
         self.weights = vec![1.0; x_tilde.len()];
         for f in &self.fields {
-            let n = norm(&x_tilde[f.clone()]);
-            let w = if n > 0.0 { 1.0 / n } else { 1.0 };
-            self.weights[f.clone()].iter_mut().for_each(|x| *x = w);
+            let r = f.range.clone();
+            let allowed = f.tolerance(norm(&x[r.clone()]).max(norm(&x_tilde[r.clone()])));
+            let w = if allowed > 0.0 { 1.0 / allowed } else { 1.0 };
+            self.weights[r].iter_mut().for_each(|x| *x = w);
         }
     }
 
@@ -91,7 +100,7 @@ impl IqnIls {
     pub fn next(&mut self, x: &[f64], x_tilde: &[f64], out: &mut [f64]) {
         let r: Vec<f64> = x_tilde.iter().zip(x).map(|(a, b)| a - b).collect();
         if self.weights.len() != x.len() {
-            self.compute_weights(x_tilde);
+            self.compute_weights(x, x_tilde);
         }
         let weigh = |v: &[f64], weights: &[f64]| -> Vec<f64> { v.iter().zip(weights).map(|(a, d)| a * d).collect() };
         let mut newest = None;
@@ -178,9 +187,28 @@ mod tests {
             h(&unscaled).iter().zip(&scale).map(|(a, s)| a * s).collect::<Vec<f64>>()
         };
         let x0 = vec![0.0; 4];
-        let fields = vec![0..2, 2..4];
+        let field = |name: &str, range| Field { name: name.into(), range, relative: Some(1e-9), absolute: None };
+        let fields = vec![field("a", 0..2), field("b", 2..4)];
         let plain = iterations(&mut Acceleration::IqnIls(IqnIls::new(0.1, 0, 1e-12).with_fields(fields.clone())), &h, &x0, 1e-9, 100).unwrap();
         let in_units = iterations(&mut Acceleration::IqnIls(IqnIls::new(0.1, 0, 1e-12).with_fields(fields)), &scaled, &x0, 1e-9, 100).unwrap();
         assert!(in_units <= plain + 1, "{in_units} iterations with mixed units vs {plain}");
+    }
+
+    #[test]
+    fn each_field_is_weighed_by_the_residual_its_tolerance_accepts() {
+        let fields = vec![
+            Field { name: "area".into(), range: 0..2, relative: Some(1e-9), absolute: None },
+            Field { name: "pressure".into(), range: 2..3, relative: Some(1e-6), absolute: Some(1e-3) },
+        ];
+        let mut acc = IqnIls::new(0.1, 0, 1e-3).with_fields(fields);
+        acc.start_step();
+        // The first image of the pressure passed near zero; its prediction (1e4) sets the scale.
+        let (x, x_tilde) = ([3.0, 4.0, 1e4], [3.0, 4.0, 1e-6]);
+        acc.next(&x, &x_tilde, &mut [0.0; 3]);
+        assert_eq!(acc.weights, vec![1.0 / 5e-9, 1.0 / 5e-9, 1.0 / 1e-2]);
+        // A pressure near zero throughout is weighed by its absolute tolerance.
+        acc.start_step();
+        acc.next(&[3.0, 4.0, 0.0], &[3.0, 4.0, 1e-6], &mut [0.0; 3]);
+        assert_eq!(acc.weights[2], 1e3);
     }
 }
