@@ -93,9 +93,11 @@ pub fn reflecting_outlet(law: &Law, w: f64, rt: f64) -> (f64, f64) {
 #[derive(Debug, Clone, Default)]
 pub struct JunctionScratch {
     a: Vec<f64>,
-    jac: Vec<f64>,
-    rhs: Vec<f64>,
-    delta: Vec<f64>,
+    /// Per end, at the current areas: d(±Q)/dA, dH/dA, and the residual (row 0: the sum of
+    /// ±Q; row i > 0: H_i − H_0).
+    mass_slope: Vec<f64>,
+    head_slope: Vec<f64>,
+    residual: Vec<f64>,
 }
 
 /// One vessel end at a junction: its law, its outgoing invariant, whether it is the vessel's
@@ -109,46 +111,52 @@ pub struct JunctionEnd {
 }
 
 /// The junction's end states (A, Q), one per end: Newton on the areas for Σ ±Q = 0 and equal
-/// total pressures; the last flow is then set from the others, so that the flows add up to
-/// zero to round-off.
+/// total pressures H = p + ρu²/2; the last flow is then set from the others, so that the flows
+/// add up to zero to round-off.
+///
+/// The Jacobian is an arrow: the mass row is full, and the row of H_i − H_0 has entries only
+/// in columns 0 and i. So the Newton step is solved in O(n): δ_i = (F_i + H_0′ δ_0)/H_i′ from
+/// the rows i > 0, and δ_0 from the mass row. H′ = (ρc/A)(c − s u) is positive for subsonic
+/// flow, so no pivoting is needed.
 pub fn junction(ends: &[JunctionEnd], out: &mut Vec<(f64, f64)>, scratch: &mut JunctionScratch) -> Result<(), String> {
     let n = ends.len();
-    let JunctionScratch { a, jac, rhs, delta } = scratch;
+    let JunctionScratch { a, mass_slope, head_slope, residual } = scratch;
     a.clear();
     a.extend(ends.iter().map(|e| e.guess));
-    jac.resize(n * n, 0.0);
-    rhs.resize(n, 0.0);
+    for v in [&mut *mass_slope, &mut *head_slope, &mut *residual] {
+        v.resize(n, 0.0);
+    }
     let side = |e: &JunctionEnd| if e.is_target { 1.0 } else { -1.0 };
     let mut converged = false;
     for _ in 0..50 {
-        jac.iter_mut().for_each(|x| *x = 0.0);
-        let h0 = {
-            let e = &ends[0];
-            let u = velocity(&e.law, side(e), e.w, a[0]);
-            e.law.pressure(a[0]) + 0.5 * e.law.rho * u * u
-        };
-        rhs[0] = 0.0;
+        let mut mass = 0.0;
+        let mut h0 = 0.0;
         for (i, e) in ends.iter().enumerate() {
-            let s = side(e);
-            let (c, u) = (e.law.wave_speed(a[i]), velocity(&e.law, s, e.w, a[i]));
-            // Mass: Σ s Q, with dQ/dA = u − s c.
-            rhs[0] += s * a[i] * u;
-            jac[i] = s * (u - s * c);
-            // Total pressure: H_i − H_0, with dH/dA = b/(2√A) − s ρ u c / A.
-            let dh = e.law.b / (2.0 * a[i].sqrt()) - s * e.law.rho * u * c / a[i];
+            let (s, law) = (side(e), &e.law);
+            let root = a[i].sqrt();
+            let c = (law.b * root / (2.0 * law.rho)).sqrt();
+            let u = e.w - s * 4.0 * c;
+            mass += s * a[i] * u;
+            mass_slope[i] = s * (u - s * c);
+            head_slope[i] = law.b / (2.0 * root) - s * law.rho * u * c / a[i];
+            let head = law.p_ext + law.b * (root - law.sqrt_a0) + 0.5 * law.rho * u * u;
             if i == 0 {
-                for r in 1..n {
-                    jac[r * n] = -dh;
-                }
-            } else {
-                rhs[i] = e.law.pressure(a[i]) + 0.5 * e.law.rho * u * u - h0;
-                jac[i * n + i] = dh;
+                h0 = head;
             }
+            residual[i] = head - h0;
         }
-        solve_dense(jac, rhs, n, delta).ok_or("a junction's Jacobian is singular")?;
+        residual[0] = mass;
+        // The arrow's elimination: Σ_i mass_slope_i δ_i = F_0 with δ_i (i > 0) from δ_0.
+        let (mut numerator, mut denominator) = (residual[0], mass_slope[0]);
+        for i in 1..n {
+            numerator -= mass_slope[i] * residual[i] / head_slope[i];
+            denominator += mass_slope[i] * head_slope[0] / head_slope[i];
+        }
+        let delta0 = numerator / denominator;
         let mut largest = 0.0f64;
         for i in 0..n {
-            let mut step = -delta[i];
+            let delta = if i == 0 { delta0 } else { (residual[i] + head_slope[0] * delta0) / head_slope[i] };
+            let mut step = -delta;
             if !step.is_finite() {
                 return Err(format!("a junction's Newton step is {step} (areas {a:?} cm²)"));
             }
@@ -179,34 +187,4 @@ pub fn junction(ends: &[JunctionEnd], out: &mut Vec<(f64, f64)>, scratch: &mut J
     // The last end's flow makes the sum exactly zero.
     out[n - 1].1 = -side(&ends[n - 1]) * sum;
     Ok(())
-}
-
-/// Gaussian elimination with partial pivoting on a small dense system (row-major `m`).
-fn solve_dense(m: &mut [f64], b: &mut [f64], n: usize, x: &mut Vec<f64>) -> Option<()> {
-    for k in 0..n {
-        let p = (k..n).max_by(|&i, &j| m[i * n + k].abs().total_cmp(&m[j * n + k].abs()))?;
-        if m[p * n + k] == 0.0 || !m[p * n + k].is_finite() {
-            return None;
-        }
-        if p != k {
-            for j in 0..n {
-                m.swap(k * n + j, p * n + j);
-            }
-            b.swap(k, p);
-        }
-        for i in k + 1..n {
-            let f = m[i * n + k] / m[k * n + k];
-            for j in k..n {
-                m[i * n + j] -= f * m[k * n + j];
-            }
-            b[i] -= f * b[k];
-        }
-    }
-    x.clear();
-    x.resize(n, 0.0);
-    for k in (0..n).rev() {
-        let s: f64 = (k + 1..n).map(|j| m[k * n + j] * x[j]).sum();
-        x[k] = (b[k] - s) / m[k * n + k];
-    }
-    Some(())
 }

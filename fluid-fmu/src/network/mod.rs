@@ -8,6 +8,7 @@
 //! the flux of A through a junction face is the junction's flow, and the flows add up to zero.
 
 pub mod ends;
+mod heun;
 pub mod openbf;
 pub mod spec;
 pub mod vessel;
@@ -184,18 +185,16 @@ impl Network {
             return Err(format!("{REFUSED_STEP} {dt} s at t = {t} s (stable step {stable} s)"));
         }
         for k in 0..self.vessels.len() {
-            let euler = |stage: &mut [f64], now: &[f64], rate: &[f64]| stage.iter_mut().zip(now).zip(rate).for_each(|((s, x), r)| *s = x + dt * r);
-            euler(&mut self.stage.a[k], &self.state.a[k], &self.rate_a[k]);
-            euler(&mut self.stage.q[k], &self.state.q[k], &self.rate_q[k]);
+            heun::euler(&mut self.stage.a[k], &self.state.a[k], &self.rate_a[k], dt);
+            heun::euler(&mut self.stage.q[k], &self.state.q[k], &self.rate_q[k], dt);
             self.stage.pc[k] = self.state.pc[k] + dt * self.rate_pc[k];
         }
         self.rates(true, t + dt, drive)?;
         for k in 0..self.vessels.len() {
-            let average = |now: &mut [f64], stage: &[f64], rate: &[f64]| now.iter_mut().zip(stage).zip(rate).for_each(|((x, s), r)| *x = 0.5 * (*x + s + dt * r));
-            average(&mut self.state.a[k], &self.stage.a[k], &self.rate_a[k]);
-            average(&mut self.state.q[k], &self.stage.q[k], &self.rate_q[k]);
+            let positive = heun::average(&mut self.state.a[k], &self.stage.a[k], &self.rate_a[k], dt);
+            heun::average(&mut self.state.q[k], &self.stage.q[k], &self.rate_q[k], dt);
             self.state.pc[k] = 0.5 * (self.state.pc[k] + self.stage.pc[k] + dt * self.rate_pc[k]);
-            if let Some(i) = self.state.a[k].iter().position(|a| !(*a > 0.0)) {
+            if let Some(i) = (!positive).then(|| self.state.a[k].iter().position(|a| !(*a > 0.0))).flatten() {
                 return Err(format!("vessel '{}': the lumen area in cell {} became {} cm² at t = {} s; lower the Courant number", self.spec.vessels[k].label, i + 1, self.state.a[k][i], t + dt));
             }
         }

@@ -60,12 +60,28 @@ pub struct Vessel {
     k_r: f64,
     /// The largest |u| + c over the faces at the last `rates`.
     pub fastest: f64,
+    /// |u| + c at each face, at the last `rates`.
+    speed: Vec<f64>,
     slope_a: Vec<f64>,
     slope_q: Vec<f64>,
     flux_a: Vec<f64>,
     flux_q: Vec<f64>,
-    /// |u| + c at each face, at the last `rates`.
-    speed: Vec<f64>,
+}
+
+/// The largest of positive values, four lanes at a time (a single running maximum is a chain
+/// of dependent comparisons the compiler does not vectorize).
+#[inline(always)]
+fn largest(v: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            lanes[k] = if c[k] > lanes[k] { c[k] } else { lanes[k] };
+        }
+    }
+    let m = rest.iter().fold(0.0f64, |m, &s| if s > m { s } else { m });
+    lanes.iter().fold(m, |m, &s| if s > m { s } else { m })
 }
 
 impl Vessel {
@@ -121,6 +137,22 @@ impl Vessel {
     /// Slopes of (A, Q) in every cell: central, one-sided in the two end cells; an area slope
     /// that would make a face's area not positive is dropped (the cell is then constant).
     pub fn reconstruct(&mut self, a: &[f64], q: &[f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { self.reconstruct_avx2(a, q) };
+        }
+        self.reconstruct_portable(a, q)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn reconstruct_avx2(&mut self, a: &[f64], q: &[f64]) {
+        self.reconstruct_portable(a, q)
+    }
+
+    #[inline(always)]
+    fn reconstruct_portable(&mut self, a: &[f64], q: &[f64]) {
         let n = self.cells;
         if n == 1 {
             self.slope_a[0] = 0.0;
@@ -129,18 +161,19 @@ impl Vessel {
         }
         let (sa, sq) = (&mut self.slope_a[..n], &mut self.slope_q[..n]);
         let (a, q) = (&a[..n], &q[..n]);
-        for i in 1..n - 1 {
-            sa[i] = 0.5 * (a[i + 1] - a[i - 1]);
-            sq[i] = 0.5 * (q[i + 1] - q[i - 1]);
+        // Slices of one length, so that the loop has no bounds checks and vectorizes.
+        let m = n - 2;
+        let (a_r, a_l, a_c, q_r, q_l) = (&a[2..], &a[..m], &a[1..n - 1], &q[2..], &q[..m]);
+        let (sa_c, sq_c) = (&mut sa[1..n - 1], &mut sq[1..n - 1]);
+        for j in 0..m {
+            let keep = (0.5 * (a_r[j] - a_l[j])).abs() < 2.0 * a_c[j];
+            sa_c[j] = if keep { 0.5 * (a_r[j] - a_l[j]) } else { 0.0 };
+            sq_c[j] = if keep { 0.5 * (q_r[j] - q_l[j]) } else { 0.0 };
         }
-        sa[0] = a[1] - a[0];
-        sq[0] = q[1] - q[0];
-        sa[n - 1] = a[n - 1] - a[n - 2];
-        sq[n - 1] = q[n - 1] - q[n - 2];
-        for i in 0..n {
-            let keep = sa[i].abs() < 2.0 * a[i];
-            sa[i] = if keep { sa[i] } else { 0.0 };
-            sq[i] = if keep { sq[i] } else { 0.0 };
+        for (i, (da, dq)) in [(0, (a[1] - a[0], q[1] - q[0])), (n - 1, (a[n - 1] - a[n - 2], q[n - 1] - q[n - 2]))] {
+            let keep = da.abs() < 2.0 * a[i];
+            sa[i] = if keep { da } else { 0.0 };
+            sq[i] = if keep { dq } else { 0.0 };
         }
     }
 
@@ -203,7 +236,7 @@ impl Vessel {
         for (f, law, (a, q)) in [(0, &self.end_law[0], source), (n, &self.end_law[1], target)] {
             self.speed[f] = (q / a).abs() + law.wave_speed(a);
         }
-        self.fastest = self.speed.iter().fold(0.0, |m: f64, &s| if s > m { s } else { m });
+        self.fastest = largest(&self.speed);
         let end_flux = |law: &Law, (a, q): (f64, f64)| q * q / a + law.b * a * a.sqrt() / (3.0 * law.rho);
         self.flux_a[0] = source.1;
         self.flux_q[0] = end_flux(&self.end_law[0], source);
