@@ -1,6 +1,7 @@
 """The 1D network FMU (fluid-network): valid and the same in fmpy as in the master; the
 carotid and the aortic bifurcation of Boileau et al. (2015) against the independent
-Lax–Wendroff solver of reference_1d.py; the pressure pulse across a 3D–1D interface."""
+Lax–Wendroff solver of reference_1d.py; an outlet FMU on a port against the network's own
+Windkessel; the pressure pulse across a 3D–1D interface."""
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ from run_output import read_series, run_scene
 REFLECTION_WINDOW = (0.009, 0.02)  # s: after the incident pulse has passed z = 1.25 cm
 
 
-@pytest.mark.parametrize("name", ["scenes/boileau-cca/network", "scenes/adan56/network", "scenes/tube-3d-1d/distal"])
+@pytest.mark.parametrize("name", ["scenes/boileau-cca/network", "scenes/boileau-cca-outlet-fmu/network", "scenes/adan56/network", "scenes/tube-3d-1d/distal"])
 def test_validate_fmu_reports_no_problem(name):
     assert validate_fmu(fmu_path(name)) == []
 
@@ -77,6 +78,31 @@ def reflection(run_dir, whole_dir, column, whole_column):
     incident = w[whole_column][t < REFLECTION_WINDOW[0]].max()
     window = (t > REFLECTION_WINDOW[0]) & (t <= REFLECTION_WINDOW[1])
     return np.abs(a[column] - w[whole_column])[window].max() / incident, incident
+
+
+def test_an_outlet_fmu_on_a_port_converges_to_the_networks_own_windkessel(tmp_path):
+    # scenes/boileau-cca-outlet-fmu.toml: the carotid's RCR as a separate rcr FMU on a port,
+    # staggered, against the network's own RCR (scenes/boileau-cca.toml), over the last of 8
+    # cycles. The staggered outlet lags the capacitor by a communication step, so the
+    # difference is first order in it. Measured: 1.09e-3, 5.47e-4 and 2.73e-4 of the pulse
+    # pressure (mid-vessel, relative L2) at steps of 1.1e-3, 5.5e-4 and 2.75e-4 s.
+    stop, period = 8.8, 1.1
+    assert run_scene(ROOT / "scenes/boileau-cca.toml", tmp_path / "own", stop, check=True)["status"] == "ok"
+    own = read_series(tmp_path / "own")
+    last = own["time"] > stop - period - 1e-9
+    column = "network.common_carotid_artery.mid.pressure"
+    reference = own[column][last]
+    differences = []
+    for step in (1.1e-3, 5.5e-4):
+        out = tmp_path / f"port-{step}"
+        assert run_scene(ROOT / "scenes/boileau-cca-outlet-fmu.toml", out, stop, sets=[f"time.step={step}"], check=True)["status"] == "ok"
+        s = read_series(out)
+        p = np.interp(own["time"][last], s["time"], s[column])
+        differences.append(np.sqrt(np.mean((p - reference) ** 2)) / (reference.max() - reference.min()))
+    order = np.log2(differences[0] / differences[1])
+    print(f"outlet FMU on a port against the network's RCR: {differences[0]:.2e} and {differences[1]:.2e} of the pulse pressure; order {order:.2f}")
+    assert differences[0] < 2e-3
+    assert 0.9 < order < 1.1
 
 
 def test_a_pulse_crosses_the_3d_1d_interface_and_reflects_by_five_percent(tmp_path):
