@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::bind::{Bound, Link, Parameter};
 use crate::coupling::convergence::{measure, Field, FieldResidual};
-use crate::coupling::{aitken::Aitken, constant::Constant, explicit::ExplicitLimit, iqn_ils::IqnIls, predictor::Predictor, Acceleration};
+use crate::coupling::{aitken::Aitken, constant::Constant, explicit::ExplicitLimit, iqn_ils::IqnIls, iqn_imvj::IqnImvj, predictor::Predictor, Acceleration};
 use crate::output::{FieldMax, Status};
 use crate::values;
 use crate::scene::{AccelerationKind, LoadedScene, Mode, OnMaxIterations, Scheme};
@@ -213,6 +213,7 @@ impl Runner {
             AccelerationKind::Constant => Acceleration::Constant(Constant { omega: c.omega }),
             AccelerationKind::Aitken => Acceleration::Aitken(Aitken::new(c.omega)),
             AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter).with_max_columns(c.max_columns).with_fields(fields.clone())),
+            AccelerationKind::IqnImvj => Acceleration::IqnImvj(IqnImvj::new(c.omega, c.restart, c.filter).with_max_columns(c.max_columns).with_fields(fields.clone())),
         };
 
         let mut components = Vec::new();
@@ -470,7 +471,7 @@ impl Runner {
                         let (first, last) = (history[0], history[history.len() - 1]);
                         let trend = if last > first {
                             let advice = match self.acceleration {
-                                Acceleration::IqnIls(_) => "lower coupling.omega or the time step",
+                                Acceleration::IqnIls(_) | Acceleration::IqnImvj(_) => "lower coupling.omega or the time step",
                                 Acceleration::Aitken(_) => "use iqn-ils, or lower coupling.omega",
                                 Acceleration::Constant(_) => "lower coupling.omega or use aitken or iqn-ils",
                             };
@@ -529,6 +530,7 @@ impl Runner {
             Acceleration::Constant(ref c) => format!("constant (omega = {})", c.omega),
             Acceleration::Aitken(_) => "aitken".into(),
             Acceleration::IqnIls(_) => "iqn-ils".into(),
+            Acceleration::IqnImvj(_) => "iqn-imvj".into(),
         };
         match (self.scheme, self.group.is_empty()) {
             (_, true) => "explicit (no coupled group)".into(),

@@ -111,6 +111,7 @@ pub enum AccelerationKind {
     Constant,
     Aitken,
     IqnIls,
+    IqnImvj,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
@@ -144,6 +145,10 @@ pub struct CouplingSpec {
     /// Order of the extrapolation that predicts the interface at the end of a step (0 to 2).
     #[serde(default = "order_zero")]
     pub predictor: Spanned<u8>,
+    /// IQN-IMVJ: every this many steps the multi-vector Jacobian's terms are merged by a
+    /// truncated SVD (preCICE's RS-SVD restart).
+    #[serde(default = "sixteen")]
+    pub restart: usize,
     /// IQN-ILS: how many past time steps' columns are reused.
     #[serde(default)]
     pub reuse: usize,
@@ -178,6 +183,11 @@ fn half() -> f64 {
 }
 fn fifty() -> usize {
     50
+}
+fn sixteen() -> usize {
+    // Measured (docs/master.md): on aorta-1d 4.49, 3.88 and 3.52 iterations per step at 4, 8
+    // and 16; on tube-1d and tube-3d alike at 4 to 32.
+    16
 }
 fn error() -> OnMaxIterations {
     OnMaxIterations::Error

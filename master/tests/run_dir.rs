@@ -102,9 +102,23 @@ fn a_kill_at_any_instant_leaves_a_checkpoint_that_restarts_to_the_uninterrupted_
 fn restarting_a_scene_packaged_per_scene_binds_its_own_components() {
     // tube-1d's fluid and wall are packaged into target/fmu/scenes/tube-1d/; the restart reads
     // the run's copy, scene.toml, and must still find them there.
-    let dir = scratch("restart-per-scene");
+    restart_matches_the_uninterrupted_run("restart-per-scene", &[]);
+}
+
+#[test]
+fn a_restart_brings_back_iqn_imvj_s_jacobian() {
+    // IQN-IMVJ carries a Jacobian from step to step, merged at step 17 (restart = 16): the
+    // checkpoint at step 30 must hold it for the restarted steps to be the same bits.
+    let s = restart_matches_the_uninterrupted_run("restart-imvj", &["--set", "coupling.acceleration=iqn-imvj"]);
+    assert!(s["scheme"].as_str().unwrap().contains("iqn-imvj"), "{}", s["scheme"]);
+}
+
+/// tube-1d for 40 steps, and again with checkpoints every 15 steps restarted from step 30:
+/// both CSV files must be the same bytes. Returns the restarted run's summary.
+fn restart_matches_the_uninterrupted_run(name: &str, extra: &[&str]) -> serde_json::Value {
+    let dir = scratch(name);
     let scene = root().join("scenes/tube-1d.toml");
-    let short = ["--set", "time.stop=0.002"];
+    let short = [&["--set", "time.stop=0.002"][..], extra].concat();
     let plain = dir.join("plain");
     let out = run(&scene, &plain, &short);
     assert!(out.status.success(), "{}", stderr(&out));
@@ -118,6 +132,7 @@ fn restarting_a_scene_packaged_per_scene_binds_its_own_components() {
     for f in ["series.csv", "coupling.csv"] {
         assert!(read(&plain, f) == read(&resumed, f), "{f} differs after the restart");
     }
+    s
 }
 
 #[test]

@@ -78,6 +78,31 @@ fn an_rcr_outlet_inside_the_implicit_group_converges_and_agrees_with_the_stagger
 }
 
 #[test]
+fn iqn_imvj_carries_its_jacobian_and_needs_fewer_iterations_than_iqn_ils() {
+    // The scene's IQN-ILS reuses 8 steps of columns (1980 iterations); IQN-IMVJ keeps a
+    // multi-vector Jacobian, merged every 16 steps by a truncated SVD. Pinned.
+    let dir = scratch("tube-1d-imvj");
+    let out = run(&scene(), &dir, &["--set", "coupling.acceleration=iqn-imvj"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = summary(&dir);
+    assert_eq!(s["iterations_total"], 1743, "mean {}", s["iterations_mean"]);
+    // The same answer, to the tolerance: against a run converged to 1e-13 (IQN-ILS, 7.30
+    // iterations per step), the mid pressure differs by 1.06e-5 of its peak with IQN-IMVJ and
+    // 3.35e-5 with IQN-ILS at the scene's 1e-9. (The pressure is not an interface field: a
+    // 1e-9 error in the areas is one in dA/dt, which the incompressible-like fluid of a step
+    // turns into a far larger one in the pressure.)
+    let tight = scratch("tube-1d-tight");
+    let out = run(&scene(), &tight, &["--set", "coupling.convergence=[{ field = \"wall.wall.area\", relative = 1e-13 }]", "--set", "coupling.max_iterations=200"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let ((h, a), (_, b)) = (csv(&dir.join("series.csv")), csv(&tight.join("series.csv")));
+    let c = column(&h, "fluid.probe[3].pressure");
+    let largest = b.iter().map(|r| r[c].abs()).fold(0.0, f64::max);
+    let diff = a.iter().zip(&b).map(|(x, y)| (x[c] - y[c]).abs()).fold(0.0, f64::max);
+    eprintln!("tube-1d: IQN-IMVJ against a run converged to 1e-13, mid pressure {:.2e} of its peak", diff / largest);
+    assert!(diff < 2e-5 * largest, "{diff} of {largest}");
+}
+
+#[test]
 fn tissue_support_stiffens_the_tube_as_the_tube_law_says() {
     let dir = scratch("tube-1d-supported");
     let out = run(&scene(), &dir, &["--set", "components.wall.parameters={ R0 = 0.5, h = 0.1, E = 3e6, nu = 0.3, rho_s = 1.2, \"region[1].k_s\" = 1e6 }"]);

@@ -98,7 +98,7 @@ fn tissue_support_speeds_up_the_3d_wave() {
 fn iqn_ils_needs_fewer_iterations_than_aitken_and_explicit_coupling_diverges() {
     // The first 3 ms at Δt = 1e-4: the pulse enters; ρf μ_max/(ρs h) ≈ 42 here.
     let mut mean = Vec::new();
-    for acceleration in ["iqn-ils", "aitken"] {
+    for acceleration in ["iqn-ils", "aitken", "iqn-imvj"] {
         let dir = scratch(&format!("tube-3d-{acceleration}"));
         let set = format!("coupling.acceleration={acceleration}");
         let out = run(&scene("tube-3d"), &dir, &["--set", "time.stop=0.003", "--set", &set]);
@@ -110,9 +110,12 @@ fn iqn_ils_needs_fewer_iterations_than_aitken_and_explicit_coupling_diverges() {
         mean.push(m);
     }
     assert!(mean[0] < mean[1], "IQN-ILS {} against Aitken {}", mean[0], mean[1]);
-    // Measured: IQN-ILS 9.73, Aitken 49.70 (first ω = 0.05).
+    // Measured: IQN-ILS 9.50 (9.73 before the fields were weighed by their tolerances),
+    // Aitken 49.70 (first ω = 0.05), IQN-IMVJ 8.93 (its Jacobian carried from step to step
+    // instead of IQN-ILS's 8 reused steps of columns).
     assert!((9.0..10.5).contains(&mean[0]), "IQN-ILS {}", mean[0]);
     assert!((45.0..55.0).contains(&mean[1]), "Aitken {}", mean[1]);
+    assert!((8.0..9.4).contains(&mean[2]) && mean[2] < mean[0], "IQN-IMVJ {} against IQN-ILS {}", mean[2], mean[0]);
 
     let dir = scratch("tube-3d-explicit");
     let out = run(&scene("tube-3d"), &dir, &["--set", "time.stop=0.003", "--set", "coupling.scheme=explicit"]);

@@ -9,7 +9,7 @@
 //! Fields of different magnitude (an area near 1 cm², a pressure near 10⁴ dyn/cm²) and
 //! tolerance are weighed by what their convergence measures accept: the least-squares rows of
 //! each field are scaled by 1 / max(absolute, relative · ‖x‖) of that field at the first
-//! iteration of the step (`compute_weights`).
+//! iteration of the step (`columns::field_weights`).
 //!
 //! QR filter: the columns are orthogonalized newest first; a column whose new direction is
 //! shorter than `filter` times its length is nearly dependent on newer ones and is dropped.
@@ -20,9 +20,8 @@ use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
+use super::columns::{Column, StepColumns};
 use super::convergence::Field;
-use super::norm;
-use super::qr::Qr;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct IqnIls {
@@ -34,23 +33,15 @@ pub struct IqnIls {
     /// O(k n) cost of the others.
     pub max_columns: usize,
     pub filter: f64,
-    /// This step's columns (Δr, ΔH), newest first.
-    columns: Vec<(Vec<f64>, Vec<f64>)>,
+    /// This step's columns, weights and QR.
+    step: StepColumns,
     /// Columns of past steps, newest step first.
-    past: VecDeque<Vec<(Vec<f64>, Vec<f64>)>>,
-    previous: Option<(Vec<f64>, Vec<f64>)>,
-    /// Interface fields (ranges of the vector and their tolerances) and this step's row weights.
-    fields: Vec<Field>,
-    weights: Vec<f64>,
-    /// This step's factorization of the weighted Δr columns; rebuilt at a step's first
-    /// iteration, so a checkpoint (taken between steps) need not hold it.
-    #[serde(skip)]
-    qr: Option<Qr>,
+    past: VecDeque<Vec<Column>>,
 }
 
 impl IqnIls {
     pub fn new(initial_omega: f64, reuse: usize, filter: f64) -> Self {
-        IqnIls { initial_omega, reuse, max_columns: 50, filter, columns: Vec::new(), past: VecDeque::new(), previous: None, fields: Vec::new(), weights: Vec::new(), qr: None }
+        IqnIls { initial_omega, reuse, max_columns: 50, filter, step: StepColumns::default(), past: VecDeque::new() }
     }
 
     pub fn with_max_columns(mut self, max_columns: usize) -> Self {
@@ -60,77 +51,36 @@ impl IqnIls {
 
     /// The interface fields, each weighed by its own tolerance in the least-squares problem.
     pub fn with_fields(mut self, fields: Vec<Field>) -> Self {
-        self.fields = fields;
+        self.step = StepColumns::new(fields);
         self
     }
 
-    /// Each field's rows are weighed by the inverse of the residual its convergence measure
-    /// accepts, so that the least-squares problem minimizes what the convergence test measures:
-    /// every field is converged when its weighted residual is at most 1. The scale of a field is
-    /// the larger norm of the iterate (the prediction) and its image: the image of a step's first
-    /// iterate is far from converged and can pass near zero (an outlet pressure whose flow has
-    /// the wrong sign at the first pass), and a weight from it alone swamped the other fields.
-    fn compute_weights(&mut self, x: &[f64], x_tilde: &[f64]) {
-        self.weights = vec![1.0; x_tilde.len()];
-        for f in &self.fields {
-            let r = f.range.clone();
-            let allowed = f.tolerance(norm(&x[r.clone()]).max(norm(&x_tilde[r.clone()])));
-            let w = if allowed > 0.0 { 1.0 / allowed } else { 1.0 };
-            self.weights[r].iter_mut().for_each(|x| *x = w);
-        }
-    }
-
     pub fn start_step(&mut self) {
-        self.columns.clear();
-        self.previous = None;
-        self.weights.clear();
-        self.qr = None;
+        self.step.start_step();
     }
 
     pub fn end_step(&mut self) {
-        if self.reuse > 0 && !self.columns.is_empty() {
-            self.past.push_front(std::mem::take(&mut self.columns));
+        if self.reuse > 0 && !self.step.columns.is_empty() {
+            self.past.push_front(std::mem::take(&mut self.step.columns));
             self.past.truncate(self.reuse);
         }
-        self.columns.clear();
-        self.previous = None;
-        self.qr = None;
+        self.step.end_step();
     }
 
     pub fn next(&mut self, x: &[f64], x_tilde: &[f64], out: &mut [f64]) {
-        let r: Vec<f64> = x_tilde.iter().zip(x).map(|(a, b)| a - b).collect();
-        if self.weights.len() != x.len() {
-            self.compute_weights(x, x_tilde);
-        }
-        let weigh = |v: &[f64], weights: &[f64]| -> Vec<f64> { v.iter().zip(weights).map(|(a, d)| a * d).collect() };
-        let mut newest = None;
-        if let Some((r_prev, xt_prev)) = &self.previous {
-            let dr: Vec<f64> = r.iter().zip(r_prev).map(|(a, b)| a - b).collect();
-            let dxt: Vec<f64> = x_tilde.iter().zip(xt_prev).map(|(a, b)| a - b).collect();
-            newest = Some(weigh(&dr, &self.weights));
-            self.columns.insert(0, (dr, dxt));
-        }
-        self.previous = Some((r.clone(), x_tilde.to_vec()));
-
-        let all: Vec<&(Vec<f64>, Vec<f64>)> = self.columns.iter().chain(self.past.iter().flatten()).take(self.max_columns).collect();
-        let updated = match (&mut self.qr, &newest) {
-            (Some(qr), Some(v)) => qr.insert_newest(v, self.filter, self.max_columns),
-            _ => false,
-        };
-        if !updated {
-            self.qr = Some(Qr::build(all.iter().map(|(v, _)| weigh(v, &self.weights)), self.filter));
-        }
-        let qr = self.qr.as_ref().expect("built above");
+        let older: Vec<&Column> = self.past.iter().flatten().collect();
+        let r = self.step.record(x, x_tilde, &older, self.filter, self.max_columns);
+        let qr = self.step.qr.as_ref().expect("recorded");
         if qr.len() == 0 {
             for ((o, xi), ri) in out.iter_mut().zip(x).zip(&r) {
                 *o = xi + self.initial_omega * ri;
             }
             return;
         }
-        let alpha = qr.solve(&weigh(&r, &self.weights));
+        let alpha = qr.solve(&self.step.weigh(&r));
         out.copy_from_slice(x_tilde);
         for (a, &age) in alpha.iter().zip(qr.ages()) {
-            for (o, w) in out.iter_mut().zip(&all[age].1) {
+            for (o, w) in out.iter_mut().zip(&self.step.column(age, &older).1) {
                 *o += a * w;
             }
         }
@@ -205,10 +155,10 @@ mod tests {
         // The first image of the pressure passed near zero; its prediction (1e4) sets the scale.
         let (x, x_tilde) = ([3.0, 4.0, 1e4], [3.0, 4.0, 1e-6]);
         acc.next(&x, &x_tilde, &mut [0.0; 3]);
-        assert_eq!(acc.weights, vec![1.0 / 5e-9, 1.0 / 5e-9, 1.0 / 1e-2]);
+        assert_eq!(acc.step.weights, vec![1.0 / 5e-9, 1.0 / 5e-9, 1.0 / 1e-2]);
         // A pressure near zero throughout is weighed by its absolute tolerance.
         acc.start_step();
         acc.next(&[3.0, 4.0, 0.0], &[3.0, 4.0, 1e-6], &mut [0.0; 3]);
-        assert_eq!(acc.weights[2], 1e3);
+        assert_eq!(acc.step.weights[2], 1e3);
     }
 }

@@ -3,9 +3,11 @@
 //! interface vectors only; nothing here knows what the numbers mean.
 
 pub mod aitken;
+pub mod columns;
 pub mod constant;
 pub mod convergence;
 pub mod explicit;
+pub mod iqn_imvj;
 pub mod iqn_ils;
 pub mod predictor;
 pub mod qr;
@@ -18,6 +20,7 @@ pub enum Acceleration {
     Constant(constant::Constant),
     Aitken(aitken::Aitken),
     IqnIls(iqn_ils::IqnIls),
+    IqnImvj(iqn_imvj::IqnImvj),
 }
 
 impl Acceleration {
@@ -27,6 +30,7 @@ impl Acceleration {
             Acceleration::Constant(_) => {}
             Acceleration::Aitken(a) => a.start_step(),
             Acceleration::IqnIls(a) => a.start_step(),
+            Acceleration::IqnImvj(a) => a.start_step(),
         }
     }
     /// The next iterate from the current one `x` and its image `x_tilde` = H(x).
@@ -35,12 +39,15 @@ impl Acceleration {
             Acceleration::Constant(a) => a.next(x, x_tilde, out),
             Acceleration::Aitken(a) => a.next(x, x_tilde, out),
             Acceleration::IqnIls(a) => a.next(x, x_tilde, out),
+            Acceleration::IqnImvj(a) => a.next(x, x_tilde, out),
         }
     }
     /// The step converged (or was accepted).
     pub fn end_step(&mut self) {
-        if let Acceleration::IqnIls(a) = self {
-            a.end_step()
+        match self {
+            Acceleration::IqnIls(a) => a.end_step(),
+            Acceleration::IqnImvj(a) => a.end_step(),
+            _ => {}
         }
     }
 }

@@ -71,6 +71,16 @@ impl Qr {
         self.q.len()
     }
 
+    /// Column i of Q (orthonormal).
+    pub fn column(&self, i: usize) -> &[f64] {
+        &self.q[i]
+    }
+
+    /// The entry (i, j) of R, j ≥ i.
+    pub fn r(&self, i: usize, j: usize) -> f64 {
+        self.r[i][j]
+    }
+
     /// The ages of the kept columns, in the order of `solve`'s coefficients.
     pub fn ages(&self) -> &[usize] {
         &self.ages
