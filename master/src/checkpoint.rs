@@ -16,6 +16,11 @@ use crate::run::{Failure, MasterState, Runner};
 use crate::rundir::Identity;
 
 const CURRENT: &str = "checkpoint";
+/// `master.state` begins with this tag and the layout of what follows. Bump the layout when
+/// `MasterState` or anything it holds (the accelerations, the predictor) changes shape, so that
+/// a checkpoint of another master is refused by name instead of misread.
+const TAG: &[u8; 8] = b"fsi-mstr";
+const LAYOUT: u32 = 2;
 const NEW: &str = "checkpoint.tmp";
 const OLD: &str = "checkpoint.old";
 
@@ -54,7 +59,9 @@ pub(crate) fn save(runner: &mut Runner, dir: &Path, state: &MasterState) -> Resu
         comp.checkpoint = Some(st);
         write_synced(&tmp.join(format!("{}.state", comp.name)), &bytes)?;
     }
-    let master = bincode::serialize(state).map_err(|e| failure(format!("cannot encode the master state: {e}")))?;
+    let mut master = TAG.to_vec();
+    master.extend_from_slice(&LAYOUT.to_le_bytes());
+    bincode::serialize_into(&mut master, state).map_err(|e| failure(format!("cannot encode the master state: {e}")))?;
     write_synced(&tmp.join("master.state"), &master)?;
     sync_dir(&tmp)?;
 
@@ -94,7 +101,7 @@ pub(crate) fn restore(runner: &mut Runner, dir: &Path, identity: &Identity) -> R
         let path = cp.join(name);
         fs::read(&path).map_err(|e| failure(format!("cannot read {} ({e}); --restart needs a run directory written with --checkpoint-every", path.display())))
     };
-    let state: MasterState = bincode::deserialize(&read("master.state")?).map_err(|e| failure(format!("the checkpoint's master state is unreadable: {e}")))?;
+    let state = decode(&read("master.state")?)?;
     if let Some(why) = identity.mismatch(&state.identity) {
         return Err(failure(format!("the checkpoint in {} does not belong to this run: {why}; a restart continues the run with its own scene and FMUs", cp.display())));
     }
@@ -115,9 +122,29 @@ pub(crate) fn restore(runner: &mut Runner, dir: &Path, identity: &Identity) -> R
     Ok(state)
 }
 
+/// The master state after its tag and layout; another layout is refused with what to do.
+fn decode(bytes: &[u8]) -> Result<MasterState, Failure> {
+    let layout = (bytes.len() >= 12 && &bytes[..8] == TAG).then(|| u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes")));
+    if layout != Some(LAYOUT) {
+        let found = layout.map_or("an untagged layout (an older master)".to_string(), |l| format!("layout {l}"));
+        return Err(failure(format!(
+            "the checkpoint's master state has {found}, and this master reads layout {LAYOUT}: it was written by another version of the master; restart it with that version, or run the scene again"
+        )));
+    }
+    bincode::deserialize(&bytes[12..]).map_err(|e| failure(format!("the checkpoint's master state is unreadable: {e}")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_master_state_of_another_layout_is_refused_by_name() {
+        for bytes in [&b"plain bincode from an older master"[..], &[&TAG[..], &(LAYOUT + 1).to_le_bytes()[..], &[0; 16][..]].concat()[..]] {
+            let message = decode(bytes).err().expect("refused").message;
+            assert!(message.contains("another version of the master") && message.contains(&format!("reads layout {LAYOUT}")), "{message}");
+        }
+    }
 
     #[test]
     fn a_kill_between_the_renames_restarts_from_the_previous_checkpoint_never_a_half_one() {
