@@ -19,6 +19,7 @@ mod stop;
 mod timegrid;
 mod values;
 mod warnings;
+mod workers;
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};

@@ -16,6 +16,7 @@ use crate::coupling::convergence::{measure, Field, FieldResidual};
 use crate::coupling::{aitken::Aitken, constant::Constant, explicit::ExplicitLimit, iqn_ils::IqnIls, iqn_imvj::IqnImvj, predictor::Predictor, Acceleration};
 use crate::output::{FieldMax, Status};
 use crate::values;
+use crate::workers::{Job, Workers};
 use crate::scene::{AccelerationKind, LoadedScene, Mode, OnMaxIterations, Scheme};
 
 /// Why a run stopped early.
@@ -134,6 +135,8 @@ pub(crate) struct Runner {
     start: f64,
     h: f64,
     pub steps: u64,
+    /// Parallel mode: threads for the group's members, started for the whole run.
+    workers: Option<Workers<Result<(), Failure>>>,
 }
 
 impl Runner {
@@ -267,7 +270,11 @@ impl Runner {
             start,
             h,
             steps,
+            workers: None,
         };
+        if runner.mode == Mode::Parallel {
+            runner.workers = Some(Workers::new(runner.group.len()).map_err(|e| Failure::error(format!("cannot start the parallel mode's threads: {e}")))?);
+        }
         runner.initialize()?;
         Ok(runner)
     }
@@ -384,16 +391,17 @@ impl Runner {
                     self.set_inputs(self.group[i], at)?;
                 }
                 let h = self.h;
-                let group = self.group.clone();
-                let mut members: Vec<&mut Component> = self.components.iter_mut().enumerate().filter(|(i, _)| group.contains(i)).map(|(_, c)| c).collect();
-                let results: Vec<Result<(), Failure>> = std::thread::scope(|scope| {
-                    let handles: Vec<_> = members
-                        .iter_mut()
-                        .map(|comp| scope.spawn(move || comp.do_step(at, h)))
-                        .collect();
-                    handles.into_iter().map(|h| h.join().unwrap_or_else(|_| Err(Failure::error("a component thread panicked".into())))).collect()
-                });
-                results.into_iter().collect::<Result<Vec<()>, Failure>>()?;
+                let group = &self.group;
+                let jobs: Vec<Job<Result<(), Failure>>> = self
+                    .components
+                    .iter_mut()
+                    .enumerate()
+                    .filter(|(i, _)| group.contains(i))
+                    .map(|(_, comp)| Box::new(move || comp.do_step(at, h)) as Job<Result<(), Failure>>)
+                    .collect();
+                let workers = self.workers.as_ref().expect("started with the parallel mode");
+                let results = workers.run(jobs);
+                results.into_iter().map(|r| r.unwrap_or_else(|_| Err(Failure::error("a component's thread panicked".into())))).collect::<Result<Vec<()>, Failure>>()?;
                 for i in 0..self.group.len() {
                     self.read_outputs(self.group[i], at, true)?;
                 }
