@@ -17,8 +17,9 @@
 //! largest dropped. J keeps what it learnt, and its memory stays at most (restart + 1) terms
 //! of at most n columns.
 //!
-//! The least-squares rows are weighed as in IQN-ILS (`weights`), and the same QR filter
-//! drops nearly dependent columns.
+//! The step's columns, their row weights and their QR are IQN-ILS's (`columns::StepColumns`,
+//! weights from `columns::field_weights`), and the same QR filter drops nearly dependent
+//! columns.
 
 use serde::{Deserialize, Serialize};
 
