@@ -7,6 +7,7 @@
 //! would implement the same traits.
 
 pub mod amg;
+pub mod banded;
 pub mod krylov;
 pub mod pattern;
 pub mod solve;
