@@ -2,7 +2,8 @@
 //! be the wall's, and the probes.
 //!
 //! Inputs: `wall.area[N]`, `inlet.flow` or `inlet.pressure` (parameter `inlet_mode`),
-//! `outlet.pressure` and `outlet.dP_dQ`. Outputs: `wall.pressure[N]`, `outlet.flow`, `inflow`,
+//! `outlet.pressure` and `outlet.dP_dQ`; for Robin–Neumann coupling `wall.robin.pressure[N]`
+//! and `wall.robin.compliance[N]` (`one_d_robin`; with no compliance the area is Dirichlet). Outputs: `wall.pressure[N]`, `outlet.flow`, `inflow`,
 //! `volume`, `probe[k].pressure`, `probe[k].flow`.
 
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, VariableTable};
@@ -10,6 +11,7 @@ use fmi::model_description::ModelInfo;
 use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
 
 use crate::one_d::{Fluid1d, FluidParams, FluidState, Inlet, Outlet};
+use crate::one_d_robin::RobinWall;
 
 /// The packaging of the 1D fluid: the axial grid (the wall's nodes) and the probes.
 pub type Fluid1dConfig = mesh::axial::AxialGrid;
@@ -18,6 +20,8 @@ pub type Fluid1dConfig = mesh::axial::AxialGrid;
 pub struct Vars {
     config: Fluid1dConfig,
     area: RealVec,
+    robin_pressure: RealVec,
+    robin_compliance: RealVec,
     inlet_flow: RealVar,
     inlet_pressure: RealVar,
     outlet_pressure: RealVar,
@@ -41,8 +45,11 @@ pub struct Fluid1dFmu {
     fluid: Fluid1d,
     a0: Vec<f64>,
     a1: Vec<f64>,
+    /// The wall's Robin data at the end of the step: its area, the pressure it answers and
+    /// ∂A/∂p.
+    robin: [Vec<f64>; 3],
     pressure_inlet: bool,
-    robin: bool,
+    outlet_robin: bool,
 }
 
 impl Model for Fluid1dFmu {
@@ -70,6 +77,9 @@ impl Model for Fluid1dFmu {
          prescribed (<code>inlet.flow</code>); with 1 the inlet pressure (<code>inlet.pressure</code>) and the inlet flow is solved for. \
          The outlet pressure comes from a lumped outlet; with <code>outlet_robin</code> = 1 the fluid corrects a held outlet pressure with \
          <code>outlet.dP_dQ</code>, P(tc+h) = P + dP/dQ (Q<sub>out</sub>(tc+h) &minus; Q<sub>out</sub>(tc)), which is exact for a resistance.</p>\
+         <p>Robin&ndash;Neumann coupling: with a positive <code>wall.robin.compliance</code> C (the wall's dA/dp) the area is taken as \
+         A = <code>wall.area</code> + C (p &minus; <code>wall.robin.pressure</code>) at the end of the step, and the step is Newton's method on \
+         the flows and pressures; a converged coupling iterate is the Dirichlet solution.</p>\
          <p>Time: the &theta;-scheme (<code>theta</code> = 0.5, the default, is the mid-point rule; 1 is implicit Euler, for a wall without inertia). \
          <code>wall.pressure</code> at the end of a step is the value whose &theta;-average with p(tc) is the step's pressure p&#772; \
          (2p&#772; &minus; p(tc) for the mid-point rule), so that a mid-point wall sees p&#772;. \
@@ -81,6 +91,8 @@ impl Model for Fluid1dFmu {
         let d = FluidParams::default();
         let area0 = std::f64::consts::PI * 0.25;
         let area = t.input_vec("wall.area", n, "cm2", area0, "Lumen area at each node, from the wall");
+        let robin_pressure = t.input_vec("wall.robin.pressure", n, "dyn/cm2", 0.0, "The pressure the wall's area answers (Robin-Neumann coupling)");
+        let robin_compliance = t.input_vec("wall.robin.compliance", n, "cm4/dyn", 0.0, "The wall's dA/dp there (Robin-Neumann coupling); 0 makes wall.area a Dirichlet condition");
         let inlet_flow = t.input("inlet.flow", "cm3/s", 0.0, "Inlet flow (inlet_mode = 0)");
         let inlet_pressure = t.input("inlet.pressure", "dyn/cm2", 0.0, "Inlet pressure (inlet_mode = 1)");
         let outlet_pressure = t.input("outlet.pressure", "dyn/cm2", 0.0, "Outlet pressure, from the lumped outlet");
@@ -94,6 +106,8 @@ impl Model for Fluid1dFmu {
         Vars {
             config: config.clone(),
             area,
+            robin_pressure,
+            robin_compliance,
             inlet_flow,
             inlet_pressure,
             outlet_pressure,
@@ -128,7 +142,7 @@ impl Model for Fluid1dFmu {
         let p = io.get(v.initial_pressure);
         fluid.state.p.iter_mut().for_each(|x| *x = p);
         fluid.state.p_mid.iter_mut().for_each(|x| *x = p);
-        Ok(Fluid1dFmu { fluid, a0: vec![0.0; c.nodes], a1: vec![0.0; c.nodes], pressure_inlet, robin: io.integer(v.outlet_robin) == 1 })
+        Ok(Fluid1dFmu { fluid, a0: vec![0.0; c.nodes], a1: vec![0.0; c.nodes], robin: Default::default(), pressure_inlet, outlet_robin: io.integer(v.outlet_robin) == 1 })
     }
 
     fn write_outputs(&self, v: &Vars, io: &mut Io) {
@@ -158,10 +172,23 @@ impl Model for Fluid1dFmu {
         let outlet = Outlet {
             start: io.input_at(v.outlet_pressure, 0.0),
             end: io.input_at(v.outlet_pressure, h),
-            dp_dq: if self.robin { io.get(v.outlet_dp_dq) } else { 0.0 },
+            dp_dq: if self.outlet_robin { io.get(v.outlet_dp_dq) } else { 0.0 },
         };
-        self.fluid.step(&self.a0, &self.a1, inlet, outlet, h).map_err(ModelError::Numerical)?;
         let n = self.fluid.nodes();
+        let [area, pressure, compliance] = &mut self.robin;
+        compliance.resize(n, 0.0);
+        pressure.resize(n, 0.0);
+        for i in 0..n {
+            compliance[i] = io.input_at(v.robin_compliance.at(i), h);
+            pressure[i] = io.input_at(v.robin_pressure.at(i), h);
+        }
+        if compliance.iter().any(|&c| c > 0.0) {
+            area.clone_from(&self.a1);
+            let wall = RobinWall { area, pressure, compliance };
+            self.fluid.step_robin(&self.a0, wall, inlet, outlet, h, &mut self.a1).map_err(ModelError::Numerical)?;
+        } else {
+            self.fluid.step(&self.a0, &self.a1, inlet, outlet, h).map_err(ModelError::Numerical)?;
+        }
         io.slice_mut(v.pressure).copy_from_slice(&self.fluid.state.p);
         io.set(v.outlet_flow, self.fluid.state.q[n]);
         io.set(v.inflow, self.fluid.state.q[0]);

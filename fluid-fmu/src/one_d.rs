@@ -64,13 +64,13 @@ pub struct FluidState {
 
 pub struct Fluid1d {
     pub params: FluidParams,
-    dz: f64,
-    weight: Vec<f64>,
+    pub(crate) dz: f64,
+    pub(crate) weight: Vec<f64>,
     pub state: FluidState,
     // Scratch, kept between steps so that a step does not allocate.
-    q_mid: Vec<f64>,
-    a_mid: Vec<f64>,
-    drop: Vec<f64>,
+    pub(crate) q_mid: Vec<f64>,
+    pub(crate) a_mid: Vec<f64>,
+    pub(crate) drop: Vec<f64>,
 }
 
 impl Fluid1d {
@@ -106,13 +106,13 @@ impl Fluid1d {
     }
 
     /// The end-of-step value of a quantity whose θ-average over the step is `mean`.
-    fn end_value(&self, mean: f64, start: f64) -> f64 {
+    pub(crate) fn end_value(&self, mean: f64, start: f64) -> f64 {
         (mean - (1.0 - self.params.theta) * start) / self.params.theta
     }
 
     /// Pressure drops across the interior faces, drop[f] = p̄_{f} − p̄_{f−1} (f = 1..n−1),
     /// for the current mid-step flows; returns their sum.
-    fn drops(&mut self, dt: f64) -> f64 {
+    pub(crate) fn drops(&mut self, dt: f64) -> f64 {
         let n = self.nodes();
         let FluidParams { rho, alpha, k_r, .. } = self.params;
         let node_flux = |s: &Self, i: usize| {
@@ -133,7 +133,7 @@ impl Fluid1d {
     }
 
     /// The outlet pressure averaged over the step, for the current mid-step outlet flow.
-    fn outlet_mid(&self, outlet: &Outlet) -> f64 {
+    pub(crate) fn outlet_mid(&self, outlet: &Outlet) -> f64 {
         let n = self.nodes();
         let q_end = self.end_value(self.q_mid[n], self.state.q[n]);
         let end = outlet.end + outlet.dp_dq * (q_end - self.state.q[n]);

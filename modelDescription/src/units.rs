@@ -26,6 +26,12 @@ const CGS: &[(&str, i32, i32, i32, i32, f64)] = &[
     ("dyn.s/cm5", 1, -4, -1, 0, 1e5),
     // compliance: cm^5 / dyn = 1e-5 m^4 s^2 / kg
     ("cm5/dyn", -1, 4, 2, 0, 1e-5),
+    // a lumen area's compliance dA/dp: cm^4 / dyn = 1e-3 m^3 s^2 / kg
+    ("cm4/dyn", -1, 3, 2, 0, 1e-3),
+    // a wall's velocity per pressure d(u.n)/dp: (cm/s) / (dyn/cm^2) = cm^2 s / g = 0.1 m^2 s / kg
+    ("cm2.s/g", -1, 2, 1, 0, 0.1),
+    // a force per velocity (an impedance of a node): dyn s / cm = g / s
+    ("g/s", 1, 0, -1, 0, 1e-3),
     // inertance: dyn s^2 / cm^5 = g / cm^4
     ("g/cm4", 1, -4, 0, 0, 1e5),
     ("rad", 0, 0, 0, 1, 1.0),

@@ -2,13 +2,15 @@
 //! axial grid, the support regions and the probes; everything else is a parameter.
 //!
 //! Inputs: `wall.pressure[N]`. Outputs: `wall.area[N]`, `wall.area_rate[N]`,
-//! `probe[k].displacement`.
+//! `probe[k].displacement`, and the Robin data of the last step for Robin–Neumann coupling:
+//! `wall.robin.pressure[N]` (the pressure the area answers) and `wall.robin.compliance[N]`
+//! (∂A/∂p there).
 
 use fmi::model_description::table::{Feedthrough, Range, RealVar, RealVec, VariableTable};
 use fmi::model_description::ModelInfo;
 use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
 use mesh::axial::AxialGrid;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::ring::{RingParams, RingState, RingWall, Support};
 
@@ -72,12 +74,22 @@ impl Default for RingConfig {
     }
 }
 
+/// The wall's state and the Robin data its outputs report (what the last step answered).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RingFmuState {
+    wall: RingState,
+    p_end: Vec<f64>,
+    compliance: Vec<f64>,
+}
+
 #[derive(Clone)]
 pub struct Vars {
     config: RingConfig,
     pressure: RealVec,
     area: RealVec,
     area_rate: RealVec,
+    robin_pressure: RealVec,
+    robin_compliance: RealVec,
     probes: Vec<RealVar>,
     r0: RealVar,
     r_end: RealVar,
@@ -98,12 +110,15 @@ pub struct RingFmu {
     law: i32,
     p_start: Vec<f64>,
     p_end: Vec<f64>,
+    /// ∂A/∂p of the last step; before the first, at rest (0 for the ring with inertia, whose
+    /// compliance depends on the step's Δt).
+    compliance: Vec<f64>,
 }
 
 impl Model for RingFmu {
     type Config = RingConfig;
     type Vars = Vars;
-    type State = RingState;
+    type State = RingFmuState;
 
     fn info() -> ModelInfo {
         ModelInfo {
@@ -132,7 +147,9 @@ impl Model for RingFmu {
          <code>A = A<sub>0</sub> ((p<sub>0</sub> &minus; &beta;)/(p &minus; &beta;))<sup>2</sup></code>, &beta; = E h/R<sub>0</sub>, with the end-of-step pressure. \
          With <code>law</code> = 2 it is the ring without inertia or damping, &eta; = (p &minus; p<sub>0</sub>)/(E h/((1&minus;&nu;<sup>2</sup>) R<sub>0</sub><sup>2</sup>) + k<sub>s</sub>): \
          without support the &beta; tube law p = p<sub>0</sub> + &beta;/A<sub>0</sub> (&radic;A &minus; &radic;A<sub>0</sub>), &beta; = &radic;&pi; E h/(1 &minus; &nu;<sup>2</sup>), of the 1D benchmarks of Boileau et al. (2015). \
-         &nu; = 0.5, the incompressible wall of those benchmarks, is accepted.</p>"
+         &nu; = 0.5, the incompressible wall of those benchmarks, is accepted.</p>\
+         <p>For Robin&ndash;Neumann coupling the wall reports its Robin data after each step: <code>wall.robin.pressure</code>, the end-of-step \
+         pressure its area answers, and <code>wall.robin.compliance</code>, dA/dp there (the node's own response over the step for <code>law</code> = 0).</p>"
     }
 
     fn declare(t: &mut VariableTable, config: &RingConfig) -> Vars {
@@ -140,6 +157,8 @@ impl Model for RingFmu {
         let pressure = t.input_vec("wall.pressure", n, "dyn/cm2", 0.0, "Blood pressure on the wall at each node");
         let area = t.output_vec("wall.area", n, "cm2", Feedthrough::None, "Lumen area at each node");
         let area_rate = t.output_vec("wall.area_rate", n, "cm2/s", Feedthrough::None, "Rate of the lumen area at each node");
+        let robin_pressure = t.output_vec("wall.robin.pressure", n, "dyn/cm2", Feedthrough::None, "The end-of-step pressure the area answers (Robin-Neumann coupling)");
+        let robin_compliance = t.output_vec("wall.robin.compliance", n, "cm4/dyn", Feedthrough::None, "dA/dp of the last step at its end (Robin-Neumann coupling); before the first step at rest, 0 for law = 0");
         let probes = (0..config.grid.probes.len())
             .map(|k| t.output(&format!("probe[{}].displacement", k + 1), "cm", Feedthrough::None, "Radial displacement at the probe's axial position"))
             .collect();
@@ -166,7 +185,7 @@ impl Model for RingFmu {
                 )
             })
             .collect();
-        Vars { config: config.clone(), pressure, area, area_rate, probes, r0, r_end, h, e, nu, rho_s, g, k_end, law, support }
+        Vars { config: config.clone(), pressure, area, area_rate, robin_pressure, robin_compliance, probes, r0, r_end, h, e, nu, rho_s, g, k_end, law, support }
     }
 
     fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
@@ -193,13 +212,21 @@ impl Model for RingFmu {
                 }
             }
         }
-        Ok(RingFmu { wall: RingWall::new(params, &c.grid, support), law: io.integer(v.law), p_start: vec![0.0; n], p_end: vec![0.0; n] })
+        // At rest the area answers the external pressure p0. The laws without inertia know
+        // their compliance there; the ring with inertia needs the step's Δt, so its first
+        // coupling iterate is Dirichlet.
+        let (law, p_rest) = (io.integer(v.law), support.p0.clone());
+        let wall = RingWall::new(params, &c.grid, support);
+        let compliance = (0..n).map(|i| if law == 0 { 0.0 } else { wall.compliance(i, law, p_rest[i], f64::NAN) }).collect();
+        Ok(RingFmu { wall, law, p_start: vec![0.0; n], p_end: p_rest, compliance })
     }
 
     fn write_outputs(&self, v: &Vars, io: &mut Io) {
         for i in 0..self.wall.nodes() {
             io.set(v.area.at(i), self.wall.area(i));
             io.set(v.area_rate.at(i), self.wall.area_rate(i));
+            io.set(v.robin_pressure.at(i), self.p_end[i]);
+            io.set(v.robin_compliance.at(i), self.compliance[i]);
         }
         for (k, &z) in v.config.grid.probes.iter().enumerate() {
             io.set(v.probes[k], self.wall.displacement_at(z));
@@ -220,21 +247,28 @@ impl Model for RingFmu {
                 .step(&self.p_start, &self.p_end, step.h)
                 .map_err(|e| ModelError::Input { name: "communicationStepSize".into(), message: e.to_string() })?;
         }
+        for i in 0..self.wall.nodes() {
+            self.compliance[i] = self.wall.compliance(i, self.law, self.p_end[i], step.h);
+        }
         self.write_outputs(v, io);
         Ok(())
     }
 
-    fn save(&self) -> RingState {
-        self.wall.state.clone()
+    fn save(&self) -> RingFmuState {
+        RingFmuState { wall: self.wall.state.clone(), p_end: self.p_end.clone(), compliance: self.compliance.clone() }
     }
 
-    fn check_state(&self, s: &RingState) -> Result<(), ModelError> {
+    fn check_state(&self, s: &RingFmuState) -> Result<(), ModelError> {
         let n = self.wall.nodes();
-        check_state_vector("eta", &s.eta, n)?;
-        check_state_vector("velocity", &s.velocity, n)
+        check_state_vector("eta", &s.wall.eta, n)?;
+        check_state_vector("velocity", &s.wall.velocity, n)?;
+        check_state_vector("p_end", &s.p_end, n)?;
+        check_state_vector("compliance", &s.compliance, n)
     }
 
-    fn restore(&mut self, s: &RingState) {
-        self.wall.state.clone_from(s);
+    fn restore(&mut self, s: &RingFmuState) {
+        self.wall.state.clone_from(&s.wall);
+        self.p_end.clone_from(&s.p_end);
+        self.compliance.clone_from(&s.compliance);
     }
 }

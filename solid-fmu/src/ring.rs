@@ -222,6 +222,26 @@ impl RingWall {
         Ok(())
     }
 
+    /// ∂A/∂p at node i for the end-of-step pressure of the step just taken with `law` (0 the
+    /// ring with inertia, 1 the tube law, 2 without inertia), at its end state: the wall's
+    /// Robin data (`fluid-fmu`'s `one_d_robin`). For the ring with inertia it is node i's own
+    /// response, the load's half weight over its step-matrix pivot; the string's coupling to
+    /// the neighbours (G > 0) is left out, so it is then the local part of the compliance.
+    pub fn compliance(&self, i: usize, law: i32, p_end: f64, dt: f64) -> f64 {
+        let r = self.radius[i] + self.state.eta[i];
+        let area = std::f64::consts::PI * r * r;
+        let d_area_d_eta = 2.0 * std::f64::consts::PI * r;
+        match law {
+            1 => 2.0 * area / (self.params.e * self.params.h / self.radius[i] - p_end),
+            2 => d_area_d_eta / (self.params.hoop_stiffness_at(self.radius[i]) + self.support.k_s[i]),
+            _ => {
+                let m = self.params.rho_s * self.params.h * self.weight[i];
+                let pivot = 2.0 * m / (dt * dt) + self.support.c_s[i] * self.weight[i] / dt + self.stiffness(i).0 / 2.0;
+                d_area_d_eta * 0.5 * self.weight[i] / pivot
+            }
+        }
+    }
+
     /// Lumen area π (R0 + η)² at node i (cm²).
     pub fn area(&self, i: usize) -> f64 {
         let r = self.radius[i] + self.state.eta[i];
