@@ -10,7 +10,7 @@ use fmi::import::Fmu;
 use fmi::model_description::{BaseType, Causality, CoSimulation, ModelDescription, ScalarVariable};
 use toml::Spanned;
 
-use crate::scene::{LoadedScene, Scheme, SceneError};
+use crate::scene::{Interface, LoadedScene, Scheme, SceneError};
 
 /// A component of the scene, unpacked and loaded (not yet instantiated).
 pub struct BoundComponent {
@@ -60,6 +60,9 @@ pub struct Link {
     pub from: Port,
     pub to: Port,
     pub factor: f64,
+    /// A Robin-data link that `coupling.interface = "robin-neumann"` added: the index of the
+    /// feedback link whose Robin data it carries.
+    pub robin_of: Option<usize>,
 }
 
 pub struct Bound {
@@ -214,7 +217,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         if !c.factor.is_finite() {
             return Err(err(&c.to.span(), format!("factor = {} must be finite", c.factor)));
         }
-        links.push(Link { from, to, factor: c.factor });
+        links.push(Link { from, to, factor: c.factor, robin_of: None });
     }
 
     let mut group = Vec::new();
@@ -238,6 +241,24 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         return Err(SceneError { file: loaded.path.clone(), line: None, message: "coupling.scheme = \"implicit\" needs coupling.group, the components to iterate".into() });
     }
 
+    if scene.coupling.interface == Interface::RobinNeumann {
+        let span = scene.coupling.group.first().map(|g| g.span()).unwrap_or(0..0);
+        let added = robin_links(&links, &group, &components, &indices).map_err(|m| err(&span, m))?;
+        let mut wired = Vec::new();
+        for (parent, from, to) in added {
+            let text = |s: String| Spanned::new(span.clone(), s);
+            let (from, to) = (port(&text(from), Causality::Output, false)?, port(&text(to), Causality::Input, false)?);
+            if let Some(other) = links.iter().find(|l| l.to.component == to.component && l.to.vrs.iter().any(|v| to.vrs.contains(v))) {
+                return Err(err(&span, format!("coupling.interface = \"robin-neumann\" connects '{}' to '{}', which the scene already feeds from '{}'; leave the Robin data to the option", from.name, to.name, other.from.name)));
+            }
+            if from.vrs.len() != to.vrs.len() || from.unit != to.unit || from.kind != to.kind {
+                return Err(err(&span, format!("coupling.interface = \"robin-neumann\": '{}' ({} elements, {:?}) does not match '{}' ({} elements, {:?})", from.name, from.vrs.len(), from.unit, to.name, to.vrs.len(), to.unit)));
+            }
+            wired.push(Link { from, to, factor: 1.0, robin_of: Some(parent) });
+        }
+        links.extend(wired);
+    }
+
     let mut outputs = Vec::new();
     for o in &scene.output.variables {
         outputs.push(port(o, Causality::Output, true)?);
@@ -246,6 +267,56 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         return Err(SceneError { file: loaded.path.clone(), line: None, message: "output.every must be at least 1".into() });
     }
     Ok(Bound { components, links, outputs, group, grid })
+}
+
+/// The Robin data links of `coupling.interface = "robin-neumann"`, as (link,
+/// "a.P.robin.s", "b.Q.robin.s"): for each connection `a.P.x -> b.Q.y` within the group (a
+/// feedback one, or one forward such as the fluid's force to the wall), every output
+/// `P.robin.<s>` of a, to b's input `Q.robin.<s>`. A naming rule only: what the data mean
+/// is between the two components.
+fn robin_links(links: &[Link], group: &[usize], components: &[BoundComponent], indices: &[HashMap<&str, usize>]) -> Result<Vec<(usize, String, String)>, String> {
+    // A port's name is "component.variable"; the prefix is the variable's up to its last dot.
+    let prefix = |port: &str| {
+        let variable = port.split_once('.').map_or(port, |(_, v)| v);
+        variable.rsplit_once('.').map_or(String::new(), |(p, _)| format!("{p}."))
+    };
+    let position = |c: usize| group.iter().position(|&g| g == c);
+    let mut out = Vec::new();
+    for (i, l) in links.iter().enumerate() {
+        if position(l.from.component).is_none() || position(l.to.component).is_none() || l.robin_of.is_some() {
+            continue;
+        }
+        let (a, b) = (&components[l.from.component], &components[l.to.component]);
+        let robin = format!("{}robin.", prefix(&l.from.name));
+        let mut bases: Vec<&str> = a
+            .fmu
+            .model_description
+            .model_variables
+            .variables
+            .iter()
+            .filter(|v| v.causality() == Causality::Output && v.name.starts_with(&robin))
+            .map(|v| v.name.split('[').next().unwrap_or(&v.name))
+            .collect();
+        bases.dedup();
+        for base in bases {
+            let input = format!("{}robin.{}", prefix(&l.to.name), &base[robin.len()..]);
+            if !indices[l.to.component].contains_key(input.as_str()) && !indices[l.to.component].contains_key(format!("{input}[1]").as_str()) {
+                return Err(format!(
+                    "coupling.interface = \"robin-neumann\": '{}' offers its Robin data '{}', but '{}' has no input '{input}' to take it (it cannot be coupled this way)",
+                    a.name, base, b.name
+                ));
+            }
+            let pair = (format!("{}.{base}", a.name), format!("{}.{input}", b.name));
+            // Two connections between the same components with the same prefix share them.
+            if !out.iter().any(|(_, f, t)| (f, t) == (&pair.0, &pair.1)) {
+                out.push((i, pair.0, pair.1));
+            }
+        }
+    }
+    if out.is_empty() {
+        return Err("coupling.interface = \"robin-neumann\", but no connection within coupling.group has Robin data: the source of a connection 'a.P.x' must have outputs 'P.robin.*' (solid-ring's wall.robin.pressure and wall.robin.compliance)".into());
+    }
+    Ok(out)
 }
 
 /// The one type of a port's variables: Real, Integer or Boolean, which the master moves as

@@ -17,7 +17,7 @@ use crate::coupling::{aitken::Aitken, constant::Constant, explicit::ExplicitLimi
 use crate::output::{FieldMax, Status};
 use crate::values;
 use crate::workers::{Job, Workers};
-use crate::scene::{AccelerationKind, LoadedScene, Mode, OnMaxIterations, Scheme};
+use crate::scene::{AccelerationKind, Interface, LoadedScene, Mode, OnMaxIterations, Scheme};
 
 /// Why a run stopped early.
 #[derive(Debug)]
@@ -194,9 +194,13 @@ impl Runner {
                 .iter()
                 .find(|c| c.field.get_ref() == &l.from.name || c.field.get_ref() == &l.to.name)
                 .or_else(|| scene.coupling.convergence.iter().find(|c| c.field.get_ref() == "*"));
-            let (relative, absolute) = match spec {
-                Some(s) => (s.relative, s.absolute),
-                None => (Some(1e-6), None),
+            let (relative, absolute) = match (spec, l.robin_of) {
+                (Some(s), _) => (s.relative, s.absolute),
+                // Robin data follow the field they belong to: accelerated with it, never
+                // holding the iteration (an infinite absolute tolerance, weight 0 in IQN's
+                // least squares), unless the scene names them.
+                (None, Some(_)) => (None, Some(f64::INFINITY)),
+                (None, None) => (Some(1e-6), None),
             };
             fields.push(Field { name: l.from.name.clone(), range: offset..offset + len, relative, absolute });
             offset += len;
@@ -248,7 +252,10 @@ impl Runner {
                 LinkState { at_tc: vec![0.0; len], at_end: vec![0.0; len], has_end: false, buf: vec![0.0; len], link }
             })
             .collect();
-        let explicit = (c.scheme == Scheme::Explicit).then(|| ExplicitLimit::new(*c.explicit_max_residual.get_ref(), fields.len()));
+        // The explicit limit reads a pass's residual as the interface's mismatch. Under
+        // Robin–Neumann the receiver took the iterate in Robin form, not as given, so that
+        // residual is the step's change instead, no measure of the error: no limit then.
+        let explicit = (c.scheme == Scheme::Explicit && c.interface != Interface::RobinNeumann).then(|| ExplicitLimit::new(*c.explicit_max_residual.get_ref(), fields.len()));
         let mut runner = Runner {
             components,
             links,

@@ -105,6 +105,19 @@ pub enum Mode {
     Parallel,
 }
 
+/// What the group's components exchange on a feedback connection.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Interface {
+    /// The connections as the scene gives them (a wall's area or velocity is a Dirichlet
+    /// condition for the fluid).
+    #[default]
+    DirichletNeumann,
+    /// Each feedback connection `a.P.x -> b.Q.y` also carries the source's Robin data: every
+    /// output `P.robin.<s>` of `a` goes to the input `Q.robin.<s>` of `b` (`bind::robin_links`).
+    RobinNeumann,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum AccelerationKind {
@@ -133,6 +146,8 @@ pub struct CouplingSpec {
     /// The strongly coupled components, in serial order.
     #[serde(default)]
     pub group: Vec<Spanned<String>>,
+    #[serde(default)]
+    pub interface: Interface,
     #[serde(default = "constant")]
     pub acceleration: AccelerationKind,
     /// Constant relaxation factor; the first relaxation of Aitken and IQN-ILS.
