@@ -1,10 +1,12 @@
 //! The 3D fluid as an FMU, on a tube meshed from its config (resources/config.toml, the wall's
 //! geometry too). The wall mesh both components share is in resources/wall-mesh.vtu.
 //!
-//! Inputs: `wall.velocity[3N]` (x, y, z per wall node, in the wall mesh's order),
+//! Inputs: `wall.velocity[3N]` (x, y, z per wall node, in the wall mesh's order), for
+//! Robin–Neumann coupling `wall.robin.pressure[N]` and `wall.robin.compliance[N]`
+//! (`Projection::set_robin`),
 //! `outlet.pressure`, and at the inlet (config `inlet = "flow"`, the default) `inlet.flow` and
 //! `inlet.flow_rate` (dQ/dt, read by the Womersley profile only), or (`inlet = "pressure"`)
-//! `inlet.pressure`. Outputs: `wall.force[3N]`, `outlet.flow`, at the inlet the other of
+//! `inlet.pressure`. Outputs: `wall.force[3N]`, `wall.pressure[N]`, `outlet.flow`, at the inlet the other of
 //! `inlet.pressure` (mean over the inlet) and `inlet.flow`, and per probe the section's mean
 //! pressure, flow and centreline velocity.
 
@@ -65,6 +67,11 @@ enum InletVars {
 pub struct Vars {
     config: Fluid3dConfig,
     wall_velocity: RealVec,
+    robin_pressure: RealVec,
+    robin_compliance: RealVec,
+    wall_pressure: RealVec,
+    robin_force: RealVec,
+    robin_inertia: RealVec,
     inlet: InletVars,
     outlet_pressure: RealVar,
     wall_force: RealVec,
@@ -108,6 +115,10 @@ pub struct Fluid3dFmu {
     explicit: Vec<Point>,
     /// Mean pressures on the traction boundaries: the outlet, a pressure inlet, the ports.
     pressures: Vec<f64>,
+    /// Robin–Neumann data per Dirichlet node: the wall's compliance and the pressure its
+    /// velocity answers (0 on the inlet's nodes).
+    robin_compliance: Vec<f64>,
+    robin_pressure: Vec<f64>,
     /// Traction boundary of the first port.
     first_port: usize,
     /// Per wall node, its place among the Dirichlet nodes (None inside a port).
@@ -126,6 +137,25 @@ impl Fluid3dFmu {
             let r = d.map_or([0.0; 3], |d| self.ns.state.reaction[d]);
             for c in 0..3 {
                 force[3 * k + c] = -r[c];
+            }
+        }
+        let pressure = io.slice_mut(v.wall_pressure);
+        for (k, &i) in self.mesh.wall_nodes.iter().enumerate() {
+            pressure[k] = self.ns.state.p[i];
+        }
+        // The fluid's Robin data for the wall: the force without the part that moves with
+        // the node's own velocity (β u added back), and β.
+        for (k, d) in self.wall_dirichlet.iter().enumerate() {
+            let (beta, force) = match d {
+                Some(d) => {
+                    let (beta, r, i) = (self.ns.boundary_inertia[*d], self.ns.state.reaction[*d], self.ns.dirichlet_nodes()[*d]);
+                    (beta, [0, 1, 2].map(|c| -r[c] + beta * self.ns.state.u[i][c]))
+                }
+                None => (0.0, [0.0; 3]),
+            };
+            io.set(v.robin_inertia.at(k), beta);
+            for c in 0..3 {
+                io.set(v.robin_force.at(3 * k + c), force[c]);
             }
         }
         io.set(v.outlet_flow, self.ns.traction_flux(0));
@@ -204,7 +234,11 @@ impl Model for Fluid3dFmu {
          equations with the solved fields. Its sum is the wall integral of the traction. At the two end rings it includes the node's share \
          of the inlet or outlet section.</p>\
          <p>With <code>snapshot_interval</code> &gt; 0 and <code>output_dir</code> set (the master sets it to the run directory), \
-         VTU files of velocity, pressure and wall force are written there at that interval.</p>"
+         VTU files of velocity, pressure and wall force are written there at that interval.</p>\
+         <p>Robin&ndash;Neumann coupling: with a positive <code>wall.robin.compliance</code> C (the wall's d(u&middot;n)/dp) the wall's normal \
+         velocity is <code>wall.velocity</code> + C (p &minus; <code>wall.robin.pressure</code>) in the pressure step, a Robin condition for the \
+         pressure. For the wall the fluid reports <code>wall.robin.inertia</code>, the part &beta; of its force that moves against each wall node's \
+         velocity, and <code>wall.robin.force</code>, the force with &beta; u added back. A converged coupling is the Dirichlet one.</p>"
     }
 
     fn declare(t: &mut VariableTable, config: &Fluid3dConfig) -> Vars {
@@ -226,6 +260,11 @@ impl Model for Fluid3dFmu {
         Vars {
             config: config.clone(),
             wall_velocity,
+            robin_pressure: t.input_vec("wall.robin.pressure", n, "dyn/cm2", 0.0, "The pressure the wall's velocity answers (Robin-Neumann coupling)"),
+            robin_compliance: t.input_vec("wall.robin.compliance", n, "cm2.s/g", 0.0, "The wall's d(u.n)/dp (Robin-Neumann coupling); 0 keeps wall.velocity a Dirichlet condition"),
+            wall_pressure: t.output_vec("wall.pressure", n, "dyn/cm2", Feedthrough::None, "Blood pressure on each wall node (end of step)"),
+            robin_force: t.output_vec("wall.robin.force", 3 * n, "dyn", Feedthrough::None, "wall.force plus wall.robin.inertia times the node's velocity: the force without its part that moves with the wall (Robin-Neumann coupling)"),
+            robin_inertia: t.output_vec("wall.robin.inertia", n, "g/s", Feedthrough::None, "How much of wall.force moves against each node's own velocity, rho a0/dt times its mass row (Robin-Neumann coupling)"),
             inlet,
             outlet_pressure: t.input("outlet.pressure", "dyn/cm2", 0.0, "Outlet pressure, from the lumped outlet"),
             wall_force: t.output_vec("wall.force", 3 * n, "dyn", Feedthrough::None, "Force of the blood on each wall node, x y z"),
@@ -336,6 +375,7 @@ impl Model for Fluid3dFmu {
             .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot create the snapshot folder: {e}") })?;
         let given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
         let explicit = given.clone();
+        let (robin_compliance, robin_pressure) = (vec![0.0; given.len()], vec![0.0; given.len()]);
         let pressures = vec![p; first_port + v.ports.len()];
         let fmu = Fluid3dFmu {
             ns,
@@ -343,6 +383,8 @@ impl Model for Fluid3dFmu {
             given,
             explicit,
             pressures,
+            robin_compliance,
+            robin_pressure,
             first_port,
             wall_dirichlet,
             walls,
@@ -386,6 +428,13 @@ impl Model for Fluid3dFmu {
             _ => unreachable!("the inlet's variables and profile are made together"),
         }
         self.explicit[n..].copy_from_slice(&self.given[n..]);
+        for (k, d) in self.wall_dirichlet.iter().enumerate() {
+            if let Some(d) = *d {
+                self.robin_compliance[d] = io.input_at(v.robin_compliance.at(k), h);
+                self.robin_pressure[d] = io.input_at(v.robin_pressure.at(k), h);
+            }
+        }
+        self.ns.set_robin(&self.robin_compliance, &self.robin_pressure).map_err(|m| ModelError::Input { name: "wall.robin.compliance".into(), message: m })?;
         self.ns.step(h, &self.explicit, &self.given, &self.pressures).map_err(|e| ModelError::Numerical(format!("3D fluid at t = {}: {e}", step.tc + h)))?;
         self.write_all_outputs(v, io);
         if let Some(k) = self.snapshots.due(step.tc + h) {

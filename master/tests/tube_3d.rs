@@ -2,7 +2,7 @@
 //! master. The wave speed against the band 548–574 cm/s and the 1D model on the same tube, the
 //! fluid's volume change against the wall's swept volume, the supported variant, and the
 //! coupling: IQN-ILS against Aitken at Δt = 1e-4 (iterations pinned), explicit coupling
-//! diverging.
+//! diverging, and Robin–Neumann converging without acceleration.
 
 mod common;
 
@@ -133,4 +133,39 @@ fn iqn_ils_needs_fewer_iterations_than_aitken_and_explicit_coupling_diverges() {
     let (_, rows) = csv(&dir.join("series.csv"));
     assert_eq!(rows.len(), 2, "the initial row and the accepted first step");
     eprintln!("tube-3d, explicit: {message}");
+}
+
+#[test]
+fn robin_neumann_converges_with_the_plain_fixed_point_where_dirichlet_neumann_diverges() {
+    // coupling.interface = "robin-neumann": the membrane's normal compliance goes to the
+    // fluid with its velocity, and the fluid's pressure step takes the wall's flux in Robin
+    // form; the fluid's boundary inertia goes to the wall with its force, and the wall takes
+    // it into its step. The first 3 ms at Δt = 1e-4, tolerance 1e-6, no acceleration (ω = 1).
+    let plain = ["--set", "time.stop=0.003", "--set", "coupling.acceleration=constant", "--set", "coupling.omega=1"];
+    let dn = scratch("tube-3d-dn-plain");
+    let out = run(&scene("tube-3d"), &dn, &plain);
+    assert_eq!(out.status.code(), Some(3), "Dirichlet-Neumann without acceleration should diverge: {}", stderr(&out));
+    assert!(stderr(&out).contains("diverges at step 0"), "{}", stderr(&out));
+
+    let robin = scratch("tube-3d-robin");
+    let out = run(&scene("tube-3d"), &robin, &[&plain[..], &["--set", "coupling.interface=robin-neumann"]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let iterations = summary(&robin)["iterations_total"].as_u64().unwrap();
+    let reference = scratch("tube-3d-robin-reference");
+    let out = run(&scene("tube-3d"), &reference, &["--set", "time.stop=0.003"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // Against Dirichlet–Neumann with IQN-ILS at the same tolerance, where the pulse is
+    // (probes 2 and 3; further on the pressure is still near 0): measured 2.2e-6 and 9.3e-5.
+    let ((h, a), (_, b)) = (csv(&robin.join("series.csv")), csv(&reference.join("series.csv")));
+    for k in [2, 3] {
+        let i = column(&h, &format!("fluid.probe[{k}].pressure"));
+        let diff: f64 = a.iter().zip(&b).map(|(x, y)| (x[i] - y[i]).powi(2)).sum();
+        let norm: f64 = b.iter().map(|y| y[i].powi(2)).sum();
+        let d = (diff / norm).sqrt();
+        eprintln!("tube-3d, Robin-Neumann: {iterations} iterations in 30 steps; probe {k} pressure {d:.2e} from Dirichlet-Neumann");
+        assert!(d < 5e-4, "probe {k}: {d}");
+    }
+    // Pinned: 8.13 per step, against 9.50 for Dirichlet–Neumann with IQN-ILS (above); 9.00
+    // with the wall's compliance alone, without the fluid's inertia in the wall's step.
+    assert_eq!(iterations, 244);
 }

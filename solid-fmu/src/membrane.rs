@@ -91,8 +91,11 @@ pub struct Membrane {
     edge_spring: Vec<f64>,
     clamped: Vec<bool>,
     viscous_time: f64,
-    /// The factorized m M + c C + k K and its (m, c, k).
+    /// The factorized m M + c C + k K (+ β/2 in a step) and its (m, c, k).
     factor: Option<([f64; 3], Llt<usize, f64>)>,
+    /// Robin–Neumann: per dof, the fluid's inertia β that moves with the wall (g/s), taken
+    /// into the step implicitly: the end-of-step load is f_end − β u (`set_fluid_inertia`).
+    fluid_inertia: Vec<f64>,
     rhs: Vec<f64>,
     work: Vec<f64>,
     pub state: MembraneState,
@@ -255,6 +258,7 @@ impl Membrane {
             clamped,
             viscous_time,
             factor: None,
+            fluid_inertia: vec![0.0; n],
             rhs: vec![0.0; n],
             work: vec![0.0; n],
             state: MembraneState { y: vec![0.0; n], u: vec![0.0; n] },
@@ -285,13 +289,29 @@ impl Membrane {
                     triplets.push(Triplet::new(i, j, kv * self.k_membrane.val()[k]));
                 }
             }
-            let diagonal = if self.clamped[j] { 1.0 } else { m * self.mass[j] + c * self.dashpot[j] + k * self.spring[j] };
+            // β enters a step's matrix as half a dashpot (the mid-point load), not a static solve's.
+            let inertia = if m > 0.0 { 0.5 * self.fluid_inertia[j] } else { 0.0 };
+            let diagonal = if self.clamped[j] { 1.0 } else { m * self.mass[j] + c * self.dashpot[j] + k * self.spring[j] + inertia };
             triplets.push(Triplet::new(j, j, diagonal));
         }
         let a = SparseColMat::try_new_from_triplets(n, n, &triplets).map_err(|e| format!("membrane step matrix: {e:?}"))?;
         let llt = a.sp_cholesky(Side::Lower).map_err(|e| format!("the membrane matrix is not positive definite ({e:?}): a wall without support needs clamped nodes for a static solve"))?;
         self.factor = Some(([m, c, k], llt));
         Ok(())
+    }
+
+    /// Robin–Neumann: the fluid's inertia β per node (the part of the blood's force that moves
+    /// against the node's own velocity). A step's end-of-step load is then f_end − β uⁿ⁺¹,
+    /// f_end the force without that part; β = 0 everywhere is the plain load. A new β
+    /// refactorizes the step matrix.
+    pub fn set_fluid_inertia(&mut self, beta: &[f64]) {
+        let changed = beta.iter().enumerate().any(|(i, b)| (0..3).any(|d| self.fluid_inertia[3 * i + d] != *b));
+        if changed {
+            for (i, b) in beta.iter().enumerate() {
+                self.fluid_inertia[3 * i..3 * i + 3].iter_mut().for_each(|x| *x = *b);
+            }
+            self.factor = None;
+        }
     }
 
     /// The static equilibrium K y = f + load + edge springs × y_b; the velocity is set to 0.
@@ -338,6 +358,31 @@ impl Membrane {
             u[i] = self.rhs[i];
         }
         Ok(())
+    }
+
+    /// The Robin data of Robin–Neumann coupling for a step of length dt: per node, how fast
+    /// its normal velocity at the end of the step answers a pressure on it, ∂(u·n̂)/∂p
+    /// (cm²·s/g). The pressure's nodal force is p |N| (N the nodal area vector) and the
+    /// mid-point load takes half of its end value; the node's mass, damping, supports and the
+    /// fluid's inertia answer it, ½|N| / (M/Δt + (C + β)/2 + Δt K_s/4) from the step matrix's
+    /// diagonal. The
+    /// membrane stiffness is left out: against one node alone its diagonal (mostly transverse
+    /// shear) is far stiffer than against the smooth motions that carry the added mass, a
+    /// uniform dilation's hoop stiffness adding 2.4% on the pressure-wave tube at Δt = 1e-4,
+    /// the diagonal 36% (`membrane_tests.rs`). A converged coupling does not depend on it.
+    /// Clamped nodes: 0.
+    pub fn normal_compliance(&self, dt: f64, out: &mut [f64]) {
+        let mut normal = vec![[0.0; 3]; self.nodes.len()];
+        for t in &self.triangles {
+            let av = area_vector(t.map(|i| self.nodes[i]));
+            for &i in t {
+                (0..3).for_each(|c| normal[i][c] += av[c] / 3.0);
+            }
+        }
+        for (i, n) in normal.iter().enumerate() {
+            let (area, j) = (norm(*n), 3 * i);
+            out[i] = if self.clamped[j] || !(area > 0.0) { 0.0 } else { 0.5 * area / (self.mass[j] / dt + 0.5 * (self.dashpot[j] + self.fluid_inertia[j]) + 0.25 * dt * self.spring[j]) };
+        }
     }
 
     /// ∫ y·n over the wall, n by the triangles' orientation: the volume the wall has swept.

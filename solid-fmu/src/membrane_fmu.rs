@@ -3,7 +3,11 @@
 //! wall mesh both components share is in resources/wall-mesh.vtu.
 //!
 //! Inputs: `wall.force[3N]` (the blood's nodal force), `root.translation[3]`,
-//! `root.rotation[3]`, `root.center[3]` (the heart's rigid motion, for the inlet ring).
+//! `root.rotation[3]`, `root.center[3]` (the heart's rigid motion, for the inlet ring), and
+//! for Robin–Neumann coupling `wall.pressure[N]` (the blood's pressure on each node, which
+//! the wall's Robin data answer) and the fluid's Robin data, `wall.robin.force[3N]` and
+//! `wall.robin.inertia[N]` (the force without its part −β u that moves with the wall, and β). Robin data out: `wall.robin.pressure[N]` (that pressure, as
+//! the last step took it) and `wall.robin.compliance[N]` (∂(u·n̂)/∂p of each node).
 //! Outputs: `wall.velocity[3N]`, `wall.displacement[3N]`, `wall.swept_volume`,
 //! `inlet_ring.displacement[3]` (its mean), per probe the radial displacement, and per region
 //! the mean radial displacement.
@@ -95,6 +99,11 @@ impl Default for MembraneConfig {
 pub struct Vars {
     config: MembraneConfig,
     force: RealVec,
+    pressure: RealVec,
+    robin_force: RealVec,
+    robin_inertia: RealVec,
+    robin_pressure: RealVec,
+    robin_compliance: RealVec,
     translation: RealVec,
     rotation: RealVec,
     center: RealVec,
@@ -123,6 +132,9 @@ pub struct Vars {
 pub struct MembraneFmuState {
     wall: MembraneState,
     snapshots: u64,
+    /// The Robin data the outputs report: the pressure the last step took, its compliance.
+    robin_pressure: Vec<f64>,
+    compliance: Vec<f64>,
 }
 
 pub struct MembraneFmu {
@@ -137,6 +149,11 @@ pub struct MembraneFmu {
     force: [Vec<f64>; 2],
     target: [Vec<f64>; 2],
     snapshots: Snapshots,
+    /// The Robin data of the last step (0 before the first, whose Δt is not known).
+    robin_pressure: Vec<f64>,
+    compliance: Vec<f64>,
+    /// The fluid's inertia per node at the end of the step (its Robin data).
+    inertia: Vec<f64>,
 }
 
 /// Unit vector from the slice centre to wall node i.
@@ -199,6 +216,10 @@ impl Model for MembraneFmu {
         "<p>The wall of the coupled momentum method (seed, section 3.3.2): a linear elastic membrane on the wall triangles of the \
          tube (Figueroa et al. 2006: plane stress, transverse shear of the normal displacement with factor <code>shear_factor</code>, \
          mass &rho;<sub>s</sub> h), in the wall mesh's node order (<code>resources/wall-mesh.vtu</code>).</p>\
+         <p>Robin&ndash;Neumann coupling: the wall reports <code>wall.robin.compliance</code>, d(u&middot;n)/dp of each node over the last step \
+         (its mass, damping, supports and the fluid's inertia; not the membrane stiffness), and <code>wall.robin.pressure</code>, the \
+         <code>wall.pressure</code> it took. Given <code>wall.robin.inertia</code> &beta; &gt; 0 it loads itself at the end of the step with \
+         <code>wall.robin.force</code> &minus; &beta; u, &beta; taken into its step matrix.</p>\
          <p>Loads: <code>wall.force</code>, the blood's consistent nodal force; the tissue support of each region, \
          <code>&minus;k<sub>s</sub> y &minus; c<sub>s</sub> &#7823; &minus; p<sub>0</sub> n</code> (seed, equation (9)); on the inlet ring the pull \
          <code>&minus;h k<sub>s</sub>(y &minus; y<sub>b</sub>)</code> per unit length towards the heart's motion (equation (10)), \
@@ -249,6 +270,11 @@ impl Model for MembraneFmu {
             .collect();
         Vars {
             force: t.input_vec("wall.force", 3 * n, "dyn", 0.0, "Force of the blood on each wall node, x y z"),
+            pressure: t.input_vec("wall.pressure", n, "dyn/cm2", 0.0, "Blood pressure on each wall node, which the Robin data answer (Robin-Neumann coupling only)"),
+            robin_force: t.input_vec("wall.robin.force", 3 * n, "dyn", 0.0, "The blood's force without its part that moves with the wall, taken with wall.robin.inertia (Robin-Neumann coupling)"),
+            robin_inertia: t.input_vec("wall.robin.inertia", n, "g/s", 0.0, "The fluid's inertia per node: the end-of-step load is wall.robin.force minus it times the velocity (0: wall.force as given)"),
+            robin_pressure: t.output_vec("wall.robin.pressure", n, "dyn/cm2", Feedthrough::None, "The wall.pressure the last step took (Robin-Neumann coupling)"),
+            robin_compliance: t.output_vec("wall.robin.compliance", n, "cm2.s/g", Feedthrough::None, "d(u.n)/dp of each node over the last step (Robin-Neumann coupling; 0 before the first step)"),
             translation,
             rotation,
             center,
@@ -363,6 +389,9 @@ impl Model for MembraneFmu {
             force: [vec![0.0; n], vec![0.0; n]],
             target: [vec![0.0; n], vec![0.0; n]],
             snapshots,
+            robin_pressure: vec![0.0; n / 3],
+            compliance: vec![0.0; n / 3],
+            inertia: vec![0.0; n / 3],
             mesh,
         };
         if fmu.snapshots.on() {
@@ -376,6 +405,8 @@ impl Model for MembraneFmu {
         io.slice_mut(v.velocity).copy_from_slice(&s.u);
         io.slice_mut(v.displacement).copy_from_slice(&s.y);
         io.set(v.swept_volume, self.wall.swept_volume());
+        io.slice_mut(v.robin_pressure).copy_from_slice(&self.robin_pressure);
+        io.slice_mut(v.robin_compliance).copy_from_slice(&self.compliance);
         for d in 0..3 {
             io.set(v.ring_displacement.at(d), self.inlet.iter().map(|&i| s.y[3 * i + d]).sum::<f64>() / self.inlet.len() as f64);
         }
@@ -395,9 +426,24 @@ impl Model for MembraneFmu {
             }
             self.fill_target(v, io, at, slot);
         }
+        // Robin–Neumann from the fluid's side: the end-of-step load is the force without its
+        // part that moves with the wall, that part taken implicitly (Membrane::set_fluid_inertia).
+        for (i, b) in self.inertia.iter_mut().enumerate() {
+            *b = io.input_at(v.robin_inertia.at(i), step.h).max(0.0);
+        }
+        if self.inertia.iter().any(|&b| b > 0.0) {
+            for i in 0..self.force[1].len() {
+                self.force[1][i] = io.input_at(v.robin_force.at(i), step.h);
+            }
+        }
+        self.wall.set_fluid_inertia(&self.inertia);
         let [f0, f1] = &self.force;
         let [y0, y1] = &self.target;
         self.wall.step(step.h, f0, f1, y0, y1).map_err(|e| ModelError::Numerical(format!("membrane wall at t = {}: {e}", step.tc + step.h)))?;
+        for (i, p) in self.robin_pressure.iter_mut().enumerate() {
+            *p = io.input_at(v.pressure.at(i), step.h);
+        }
+        self.wall.normal_compliance(step.h, &mut self.compliance);
         self.write_outputs(v, io);
         if let Some(k) = self.snapshots.due(step.tc + step.h) {
             self.snapshot(k)?;
@@ -406,18 +452,22 @@ impl Model for MembraneFmu {
     }
 
     fn save(&self) -> MembraneFmuState {
-        MembraneFmuState { wall: self.wall.state.clone(), snapshots: self.snapshots.written }
+        MembraneFmuState { wall: self.wall.state.clone(), snapshots: self.snapshots.written, robin_pressure: self.robin_pressure.clone(), compliance: self.compliance.clone() }
     }
 
     fn check_state(&self, s: &MembraneFmuState) -> Result<(), ModelError> {
         let now = &self.wall.state;
         check_state_vector("y", &s.wall.y, now.y.len())?;
-        check_state_vector("u", &s.wall.u, now.u.len())
+        check_state_vector("u", &s.wall.u, now.u.len())?;
+        check_state_vector("robin_pressure", &s.robin_pressure, self.robin_pressure.len())?;
+        check_state_vector("compliance", &s.compliance, self.compliance.len())
     }
 
     fn restore(&mut self, s: &MembraneFmuState) {
         self.wall.state.clone_from(&s.wall);
         self.snapshots.written = s.snapshots;
+        self.robin_pressure.clone_from(&s.robin_pressure);
+        self.compliance.clone_from(&s.compliance);
     }
 
     fn generated_resources(config: &MembraneConfig) -> Result<fmi::ResourceFiles, String> {

@@ -197,3 +197,63 @@ fn the_inlet_ring_follows_the_heart_and_still_dilates() {
     println!("translation and rotation, k = 5/6: off the motion by {worst:.3e} cm");
     assert!(worst > 2e-3 && worst < 1e-2, "{worst}");
 }
+
+#[test]
+fn the_normal_compliance_is_the_response_to_a_pressure_over_a_step() {
+    // A uniform pressure step from rest on the tube of the pressure-wave scenes, with
+    // support: at mid-length every node's normal velocity after one step is C p, up to the
+    // hoop stiffness that the local compliance leaves out (Δt E h/(4 (1 − ν²) R²) next to
+    // ρs h/Δt + c_s/2 + Δt k_s/4: 2.4%).
+    let m = tube(16, 40);
+    let (nodes, triangles) = (m.wall_points(), m.wall_surface());
+    let (k_s, c_s, dt, p) = (1e5, 300.0, 1e-4, 1000.0);
+    let patches = uniform(triangles.len(), Patch { h: H, k_s, c_s, p0: 0.0 });
+    let params = MembraneParams::default();
+    let mut wall = Membrane::new(params, nodes.clone(), triangles.clone(), &patches, &[], &[]).unwrap();
+    let force = pressure_force(&nodes, &triangles, p);
+    let zero = vec![0.0; force.len()];
+    wall.step(dt, &zero, &force, &zero, &zero).unwrap();
+    let mut compliance = vec![0.0; nodes.len()];
+    wall.normal_compliance(dt, &mut compliance);
+    let n = m.spec.around;
+    let row = params.rho_s * H / dt + c_s / 2.0 + dt * k_s / 4.0;
+    let hoop = dt * params.e * H / (4.0 * (1.0 - params.nu * params.nu) * R * R);
+    let mut worst: f64 = 0.0;
+    for i in 20 * n..21 * n {
+        let c = m.slices[20].centre;
+        let r: Point = [0, 1, 2].map(|d| nodes[i][d] - c[d]);
+        let un: f64 = (0..3).map(|d| wall.state.u[3 * i + d] * r[d] / norm(r)).sum();
+        // C is ½ over the row, times |N| over the node's lumped area (which holds its mass
+        // and supports): on a ring of 16 facets, cos(π/16).
+        let expected = 0.5 / row * (std::f64::consts::PI / n as f64).cos();
+        assert!((compliance[i] / expected - 1.0).abs() < 1e-9, "node {i}: {} against {expected}", compliance[i]);
+        worst = worst.max((un / (compliance[i] * p) * (row + hoop) / row - 1.0).abs());
+    }
+    eprintln!("normal velocity against C p (row + hoop)/row at mid-length: largest relative difference {worst:.2e}; the hoop term {:.2e} of the row", hoop / row);
+    assert!(worst < 1e-9, "{worst}");
+}
+
+#[test]
+fn the_fluid_inertia_taken_into_the_step_gives_the_step_with_the_whole_load() {
+    // A step under f_end, and from the same state a step under f_end + β u (u that step's end
+    // velocity) with β taken implicitly: the same step, the β term being the identity
+    // f_end − β u + β u. This is why Robin–Neumann's wall converges to Dirichlet–Neumann's.
+    let m = tube(12, 10);
+    let (nodes, triangles) = (m.wall_points(), m.wall_surface());
+    let patches = uniform(triangles.len(), Patch { h: H, k_s: 1e5, c_s: 300.0, p0: 0.0 });
+    let make = || Membrane::new(MembraneParams::default(), nodes.clone(), triangles.clone(), &patches, &[], &[]).unwrap();
+    let (mut plain, mut robin) = (make(), make());
+    let dt = 1e-4;
+    let start = pressure_force(&nodes, &triangles, 500.0);
+    let end: Vec<f64> = pressure_force(&nodes, &triangles, 1000.0).iter().enumerate().map(|(i, f)| f * (1.0 + 0.1 * (i as f64).sin())).collect();
+    let zero = vec![0.0; end.len()];
+    plain.step(dt, &start, &end, &zero, &zero).unwrap();
+    let beta: Vec<f64> = (0..nodes.len()).map(|i| 50.0 + i as f64).collect();
+    let with_inertia: Vec<f64> = (0..end.len()).map(|j| end[j] + beta[j / 3] * plain.state.u[j]).collect();
+    robin.set_fluid_inertia(&beta);
+    robin.step(dt, &start, &with_inertia, &zero, &zero).unwrap();
+    let scale = plain.state.u.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let diff = plain.state.u.iter().zip(&robin.state.u).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    eprintln!("with the fluid's inertia in the step: velocity {diff:.2e} from the plain step (scale {scale:.3e})");
+    assert!(scale > 0.0 && diff < 1e-10 * scale, "{diff:e}");
+}

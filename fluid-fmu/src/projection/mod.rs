@@ -36,6 +36,7 @@
 //! the outflow equals the Dirichlet inflow (wall motion included) to the solver's tolerance.
 
 mod pressure;
+mod robin;
 #[cfg(test)]
 mod tests;
 mod velocity;
@@ -149,6 +150,20 @@ pub struct Projection {
     pressure_new: Vec<f64>,
     gradient: Vec<Point>,
     cached: Option<StepKey>,
+    /// Robin–Neumann: per node, |N_i| C_i (N_i the node's area vector on the Dirichlet
+    /// faces, C_i the wall's ∂(u·n̂)/∂p there), 0 off the Robin nodes; empty: Dirichlet.
+    robin_diagonal: Vec<f64>,
+    /// Per Dirichlet node: the pressure the wall's velocity answers, and C.
+    robin_pressure: Vec<f64>,
+    robin_compliance: Vec<f64>,
+    /// Per Dirichlet node: the outward unit normal and |N| (from the Dirichlet faces).
+    dirichlet_normal: Vec<(Point, f64)>,
+    /// The end-of-step Dirichlet velocities with the Robin correction.
+    robin_given: Vec<Point>,
+    /// Per Dirichlet node, ρ a0/Δt times its row of the mass matrix summed: how much of the
+    /// reaction moves with the node's own end-of-step velocity (the fluid that moves with
+    /// the wall over the step), lumped; the fluid's Robin data for the wall (g/s).
+    pub boundary_inertia: Vec<f64>,
     pub times: ProjectionTimes,
 }
 
@@ -218,7 +233,7 @@ impl Projection {
         }
         let mut traction_keys: Vec<[usize; 3]> = traction.iter().flat_map(|t| t.triangles.iter().map(|f| { let mut k = *f; k.sort_unstable(); k })).collect();
         traction_keys.sort_unstable();
-        let dirichlet_faces = boundary_faces(&nodes, &tets)
+        let dirichlet_faces: Vec<([usize; 3], Point)> = boundary_faces(&nodes, &tets)
             .into_iter()
             .filter(|f| {
                 let mut k = *f;
@@ -226,6 +241,21 @@ impl Projection {
                 traction_keys.binary_search(&k).is_err()
             })
             .map(|f| (f, area_vector(f.map(|i| nodes[i]))))
+            .collect();
+        let mut area: Vec<Point> = vec![[0.0; 3]; boundaries.dirichlet.len()];
+        for (f, av) in &dirichlet_faces {
+            for &i in f {
+                if dirichlet_index[i] != u32::MAX {
+                    (0..3).for_each(|c: usize| area[dirichlet_index[i] as usize][c] += av[c] / 3.0);
+                }
+            }
+        }
+        let dirichlet_normal = area
+            .iter()
+            .map(|a| {
+                let size = dot(*a, *a).sqrt();
+                (if size > 0.0 { a.map(|c| c / size) } else { [0.0; 3] }, size)
+            })
             .collect();
         let mut lumped_mass = vec![0.0; n];
         for (t, g) in tets.iter().zip(&geometry) {
@@ -283,6 +313,12 @@ impl Projection {
             dirichlet_faces,
             lumped_mass,
             cached: None,
+            robin_diagonal: Vec::new(),
+            robin_pressure: Vec::new(),
+            robin_compliance: Vec::new(),
+            dirichlet_normal,
+            robin_given: Vec::new(),
+            boundary_inertia: vec![0.0; nd],
             times: ProjectionTimes::default(),
         })
     }
@@ -387,7 +423,13 @@ impl Projection {
             }
         };
         let pressure_solve = start.elapsed().as_secs_f64();
-        self.finish_step(dt, a0, given, pressures);
+        if self.robin_diagonal.is_empty() {
+            self.finish_step(dt, a0, given, pressures);
+        } else {
+            let robin = self.robin_velocities(given);
+            self.finish_step(dt, a0, &robin, pressures);
+            self.robin_given = robin;
+        }
         self.times = ProjectionTimes { velocity_assembly: assembly, velocity_solve, pressure_setup: setup, pressure_solve, velocity_iterations, pressure_iterations, reused: reuse };
         Ok(())
     }
@@ -439,6 +481,8 @@ impl Projection {
                 }
             }
             s.reaction[d] = [0, 1, 2].map(|c| r[c] - self.reaction_rhs[d][c]);
+            let row = &self.reaction_values[start..start + STRIDE * self.pattern.row(i).len()];
+            self.boundary_inertia[d] = inertia * row.iter().skip(4).step_by(STRIDE).sum::<f64>();
         }
         // The traction load −P ∫ φ_a n on the Dirichlet nodes of traction boundaries (their
         // rings): on the right of their momentum rows.

@@ -28,6 +28,8 @@ struct PressureOperator<'a> {
     gradient: &'a [Point],
     weight: &'a [f64],
     fixed: Option<&'a [u32]>,
+    /// Robin–Neumann's diagonal |N| C on the wall nodes (empty: none).
+    robin: &'a [f64],
     /// The input with the fixed nodes' entries zeroed.
     scratch: &'a RefCell<Vec<f64>>,
 }
@@ -65,6 +67,9 @@ impl Operator for PressureOperator<'_> {
                 y[j] -= dot(*g, xi);
             }
         }
+        for (i, r) in self.robin.iter().enumerate() {
+            y[i] += r * x[i];
+        }
         if let Some(fixed) = self.fixed {
             for (i, &k) in fixed.iter().enumerate() {
                 if k != u32::MAX {
@@ -83,6 +88,7 @@ impl Projection {
             gradient: &self.gradient_matrix,
             weight: &self.projection_weight,
             fixed: fixed.then_some(&self.pressure_boundary[..]),
+            robin: &self.robin_diagonal,
             scratch: &self.pressure_scratch,
         }
     }
@@ -167,6 +173,13 @@ impl Projection {
                 self.pressure_rhs[i] -= dot([0, 1, 2].map(|c| sum[c] + g[a][c]), *av) / 12.0;
             }
         }
+        // Robin–Neumann: the wall's flux is given + n̂ C (p − p_w); its p part is in the
+        // operator, its p_w part here (lumped, as the operator's).
+        if !self.robin_diagonal.is_empty() {
+            for (d, &i) in self.dirichlet.iter().enumerate() {
+                self.pressure_rhs[i] += self.robin_diagonal[i] * self.robin_pressure[d];
+            }
+        }
         // Lift the given pressures out of the free rows: b_F − A_FD p_D. A_FD p_D is kept
         // while the pressures and the operator stay (a coupling subiteration's case).
         if self.lift_pressures != pressures {
@@ -194,6 +207,7 @@ impl Projection {
             gradient: &self.gradient_matrix,
             weight: &self.projection_weight,
             fixed: Some(&self.pressure_boundary),
+            robin: &self.robin_diagonal,
             scratch: &self.pressure_scratch,
         };
         let info = pcg(&op, self.pressure_solver.as_mut(), &self.pressure_reduced_rhs, &mut self.pressure_new, tolerance, &mut self.pressure_work).map_err(|e| format!("pressure step ({}): {e}", self.backend.name()))?;

@@ -335,3 +335,66 @@ fn the_nodal_wall_force_of_a_shear_flow_is_its_traction_integrated_against_each_
     eprintln!("projection, shear flow: max nodal wall-force error {error:.2e} of the largest");
     assert!(error < 1e-8, "{error}");
 }
+
+#[test]
+fn a_robin_wall_at_its_fixed_point_is_the_dirichlet_wall_and_off_it_moves_by_its_compliance() {
+    // The wall moves outward with a prescribed speed, as in the outflow test above.
+    let spec = TubeSpec::uniform(0.5, 12, 3, 10);
+    let m = TubeMesh::sweep(&Centreline::straight(2.0), &spec).unwrap();
+    let inlet = InletProfile::new(&m, Profile::Parabolic);
+    let fluid = || flow_driven(&m, &inlet, SpdBackend::AmgCg, NsParams { rho: 1.0, mu: 0.03, ..params() });
+    let mut dirichlet = fluid();
+    let (nw, nd) = (m.wall_nodes.len(), dirichlet.dirichlet_nodes().len());
+    let mut given = vec![[0.0; 3]; nd];
+    inlet.velocities(2.0, 0.0, &mut given[nw..]);
+    for (d, &i) in m.wall_nodes.iter().enumerate() {
+        let p = m.nodes[i];
+        let (speed, r) = (0.3 * (PI * p[2] / 2.0).sin(), (p[0] * p[0] + p[1] * p[1]).sqrt());
+        given[d] = [speed * p[0] / r, speed * p[1] / r, 0.0];
+    }
+    let explicit = vec![[0.0; 3]; nd];
+    let tight = Tolerance { relative: 1e-12, absolute: 0.0, max_iterations: 1000 };
+    dirichlet.pressure_tolerance = tight;
+    dirichlet.step(1e-3, &explicit, &given, &[0.0]).unwrap();
+    // The wall's compliance: about its own step's, Δt/(2 ρs h) with ρs h = 0.12.
+    let compliance: Vec<f64> = (0..nd).map(|d| if d < nw { 4e-4 } else { 0.0 }).collect();
+    let wall_pressure: Vec<f64> = (0..nd).map(|d| dirichlet.state.p[dirichlet.dirichlet_nodes()[d]]).collect();
+
+    // At the fixed point (the wall answered this very pressure) Robin is the Dirichlet step.
+    let mut robin = fluid();
+    robin.pressure_tolerance = tight;
+    robin.set_robin(&compliance, &wall_pressure).unwrap();
+    robin.step(1e-3, &explicit, &given, &[0.0]).unwrap();
+    let max_diff = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let scale = dirichlet.state.p.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let at_fixed_point = max_diff(&robin.state.p, &dirichlet.state.p) / scale;
+    eprintln!("Robin at its fixed point against Dirichlet: pressure {at_fixed_point:.2e} relative");
+    assert!(at_fixed_point < 1e-8, "{at_fixed_point:e}");
+
+    // Off it (the wall answered 100 dyn/cm² less), each wall node moves out by C (p − p_w)
+    // along its normal, and the outflow still balances the inflow and the wall's motion.
+    let mut off = fluid();
+    off.pressure_tolerance = tight;
+    let lower: Vec<f64> = wall_pressure.iter().map(|p| p - 100.0).collect();
+    off.set_robin(&compliance, &lower).unwrap();
+    off.step(1e-3, &explicit, &given, &[0.0]).unwrap();
+    let mut largest: f64 = 0.0;
+    for d in 0..nw {
+        let i = off.dirichlet_nodes()[d];
+        let (normal, _) = off.dirichlet_normal[d];
+        let moved = dot([0, 1, 2].map(|c| off.state.u[i][c] - given[d][c]), normal);
+        let expected = compliance[d] * (off.state.p[i] - lower[d]);
+        assert!((moved - expected).abs() < 1e-12 + 1e-9 * expected.abs(), "node {d}: {moved} against {expected}");
+        largest = largest.max(moved.abs());
+    }
+    assert!(largest > 1e-3, "the Robin correction moved the wall by {largest} cm/s only");
+    let swept: f64 = m.wall.iter().map(|t| {
+        let mean: Point = [0, 1, 2].map(|c| t.iter().map(|&i| off.state.u[i][c]).sum::<f64>() / 3.0);
+        dot(mean, area_vector(t.map(|i| m.nodes[i])))
+    }).sum();
+    let out = off.traction_flux(0);
+    // The Robin part of the wall's flux is lumped in the pressure equation, consistent in
+    // the swept volume above: they differ by the lumping, small next to the flows.
+    eprintln!("Robin off its fixed point: largest normal correction {largest:.3e} cm/s; outflow {out:.6e} against {:.6e}", 2.0 - swept);
+    assert!((out - (2.0 - swept)).abs() < 1e-3 * 2.0, "{out} against {}", 2.0 - swept);
+}
