@@ -142,7 +142,7 @@ impl Model for Fluid1dFmu {
         let p = io.get(v.initial_pressure);
         fluid.state.p.iter_mut().for_each(|x| *x = p);
         fluid.state.p_mid.iter_mut().for_each(|x| *x = p);
-        Ok(Fluid1dFmu { fluid, a0: vec![0.0; c.nodes], a1: vec![0.0; c.nodes], robin: Default::default(), pressure_inlet, outlet_robin: io.integer(v.outlet_robin) == 1 })
+        Ok(Fluid1dFmu { fluid, a0: vec![0.0; c.nodes], a1: vec![0.0; c.nodes], robin: std::array::from_fn(|_| vec![0.0; c.nodes]), pressure_inlet, outlet_robin: io.integer(v.outlet_robin) == 1 })
     }
 
     fn write_outputs(&self, v: &Vars, io: &mut Io) {
@@ -176,8 +176,6 @@ impl Model for Fluid1dFmu {
         };
         let n = self.fluid.nodes();
         let [area, pressure, compliance] = &mut self.robin;
-        compliance.resize(n, 0.0);
-        pressure.resize(n, 0.0);
         for i in 0..n {
             compliance[i] = io.input_at(v.robin_compliance.at(i), h);
             pressure[i] = io.input_at(v.robin_pressure.at(i), h);

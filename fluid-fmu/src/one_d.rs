@@ -71,6 +71,8 @@ pub struct Fluid1d {
     pub(crate) q_mid: Vec<f64>,
     pub(crate) a_mid: Vec<f64>,
     pub(crate) drop: Vec<f64>,
+    /// The Robin step's work space (`one_d_robin`), made at its first step.
+    pub(crate) robin_work: Option<Box<crate::one_d_robin::RobinWork>>,
 }
 
 impl Fluid1d {
@@ -84,6 +86,7 @@ impl Fluid1d {
             q_mid: vec![0.0; nodes + 1],
             a_mid: vec![0.0; nodes],
             drop: vec![0.0; nodes],
+            robin_work: None,
         }
     }
 

@@ -39,36 +39,62 @@ const MAX_NEWTON: usize = 30;
 /// let it get there, at up to 1e3 times this once the changes stop halving.
 const NEWTON_TOLERANCE: f64 = 1e-12;
 
+/// The Robin step's Newton unknowns, residuals and Jacobian, and the state it starts from.
+pub(crate) struct RobinWork {
+    start: FluidState,
+    x: Vec<f64>,
+    r: Vec<f64>,
+    shifted: Vec<f64>,
+    delta: Vec<f64>,
+    jacobian: Banded,
+}
+
+impl RobinWork {
+    fn new(nodes: usize, state: &FluidState) -> RobinWork {
+        let size = 2 * nodes + 1;
+        RobinWork { start: state.clone(), x: vec![0.0; size], r: vec![0.0; size], shifted: vec![0.0; size], delta: vec![0.0; size], jacobian: Banded::new(size, BAND, BAND) }
+    }
+}
+
 impl Fluid1d {
     /// One step with the wall's area at the start (`a0`) and its Robin answer for the end.
     /// Returns the end-of-step areas the step used.
     pub fn step_robin(&mut self, a0: &[f64], wall: RobinWall, inlet: Inlet, outlet: Outlet, dt: f64, a1: &mut [f64]) -> Result<(), String> {
         let n = self.nodes();
-        let start = self.state.clone();
+        // Kept between steps, so that a step does not allocate.
+        let mut work = self.robin_work.take().unwrap_or_else(|| Box::new(RobinWork::new(n, &self.state)));
+        let result = self.robin_newton(&mut work, a0, wall, inlet, outlet, dt, a1);
+        self.robin_work = Some(work);
+        result
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn robin_newton(&mut self, work: &mut RobinWork, a0: &[f64], wall: RobinWall, inlet: Inlet, outlet: Outlet, dt: f64, a1: &mut [f64]) -> Result<(), String> {
+        let n = self.nodes();
+        let RobinWork { start, x, r, shifted, delta, jacobian } = work;
+        start.clone_from(&self.state);
+        let start = &*start;
         // The Dirichlet step on the wall's own area is the first guess (exact when C = 0).
         a1.copy_from_slice(wall.area);
         self.step(a0, a1, inlet, outlet, dt)?;
-        let mut x = vec![0.0; 2 * n + 1];
         for i in 0..n {
             x[2 * i + 1] = self.state.p_mid[i];
         }
         for f in 0..=n {
             x[2 * f] = self.q_mid[f];
         }
-        self.state.clone_from(&start);
+        self.state.clone_from(start);
 
-        let (mut r, mut shifted, mut delta) = (vec![0.0; 2 * n + 1], vec![0.0; 2 * n + 1], vec![0.0; 2 * n + 1]);
-        let mut jacobian = Banded::new(2 * n + 1, BAND, BAND);
         let (mut converged, mut last_change) = (false, f64::INFINITY);
         for _ in 0..MAX_NEWTON {
-            self.robin_residual(&x, a0, &wall, &start, inlet, &outlet, dt, &mut r)?;
+            self.robin_residual(x, a0, &wall, start, inlet, &outlet, dt, r)?;
             jacobian.clear();
             for colour in 0..=2 * BAND {
-                shifted.copy_from_slice(&x);
+                shifted.copy_from_slice(x);
                 for j in (colour..x.len()).step_by(2 * BAND + 1) {
                     shifted[j] += perturbation(x[j]);
                 }
-                self.robin_residual(&shifted, a0, &wall, &start, inlet, &outlet, dt, &mut delta)?;
+                self.robin_residual(shifted, a0, &wall, start, inlet, &outlet, dt, delta)?;
                 for j in (colour..x.len()).step_by(2 * BAND + 1) {
                     let h = shifted[j] - x[j];
                     for i in j.saturating_sub(BAND)..=(j + BAND).min(x.len() - 1) {
@@ -80,8 +106,8 @@ impl Fluid1d {
                 return Err("the Robin wall's Newton matrix is singular (is a compliance or an area not finite?)".into());
             }
             r.iter_mut().for_each(|v| *v = -*v);
-            jacobian.solve(&mut r);
-            for (xj, dj) in x.iter_mut().zip(&r) {
+            jacobian.solve(r);
+            for (xj, dj) in x.iter_mut().zip(r.iter()) {
                 *xj += dj;
             }
             // Each kind of unknown against its largest (flows, pressures): round-off is

@@ -61,7 +61,7 @@ pub struct Link {
     pub to: Port,
     pub factor: f64,
     /// A Robin-data link that `coupling.interface = "robin-neumann"` added: the index of the
-    /// feedback link whose Robin data it carries.
+    /// link whose Robin data it carries.
     pub robin_of: Option<usize>,
 }
 
@@ -203,16 +203,8 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         if from.kind != BaseType::Real && c.factor != 1.0 {
             return Err(err(&c.to.span(), format!("factor = {} on the {:?} connection '{}' -> '{}': only Real connections are scaled", c.factor, from.kind, from.name, to.name)));
         }
-        if from.vrs.len() != to.vrs.len() {
-            return Err(err(&c.to.span(), format!("size mismatch: '{}' has {} elements, '{}' has {}", from.name, from.vrs.len(), to.name, to.vrs.len())));
-        }
-        if let (Some(a), Some(b)) = (&from.unit, &to.unit) {
-            if a != b {
-                return Err(err(&c.to.span(), format!("unit mismatch: '{}' is in {a}, '{}' in {b}", from.name, to.name)));
-            }
-        }
-        if let Some(other) = links.iter().find(|l| l.to.component == to.component && l.to.vrs.iter().any(|v| to.vrs.contains(v))) {
-            return Err(err(&c.to.span(), format!("input '{}' is already fed by '{}'; an input takes one connection", to.name, other.from.name)));
+        if let Some(m) = link_problem(&from, &to, &links) {
+            return Err(err(&c.to.span(), m));
         }
         if !c.factor.is_finite() {
             return Err(err(&c.to.span(), format!("factor = {} must be finite", c.factor)));
@@ -248,11 +240,9 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         for (parent, from, to) in added {
             let text = |s: String| Spanned::new(span.clone(), s);
             let (from, to) = (port(&text(from), Causality::Output, false)?, port(&text(to), Causality::Input, false)?);
-            if let Some(other) = links.iter().find(|l| l.to.component == to.component && l.to.vrs.iter().any(|v| to.vrs.contains(v))) {
-                return Err(err(&span, format!("coupling.interface = \"robin-neumann\" connects '{}' to '{}', which the scene already feeds from '{}'; leave the Robin data to the option", from.name, to.name, other.from.name)));
-            }
-            if from.vrs.len() != to.vrs.len() || from.unit != to.unit || from.kind != to.kind {
-                return Err(err(&span, format!("coupling.interface = \"robin-neumann\": '{}' ({} elements, {:?}) does not match '{}' ({} elements, {:?})", from.name, from.vrs.len(), from.unit, to.name, to.vrs.len(), to.unit)));
+            let problem = if from.kind != to.kind { Some(format!("'{}' is {:?}, '{}' is {:?}", from.name, from.kind, to.name, to.kind)) } else { link_problem(&from, &to, &links) };
+            if let Some(m) = problem {
+                return Err(err(&span, format!("coupling.interface = \"robin-neumann\" connects '{}' to '{}': {m} (leave the Robin data to the option)", from.name, to.name)));
             }
             wired.push(Link { from, to, factor: 1.0, robin_of: Some(parent) });
         }
@@ -267,6 +257,23 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         return Err(SceneError { file: loaded.path.clone(), line: None, message: "output.every must be at least 1".into() });
     }
     Ok(Bound { components, links, outputs, group, grid })
+}
+
+/// What forbids the connection `from -> to` beside `links`: a size or unit mismatch, or an
+/// input already fed.
+fn link_problem(from: &Port, to: &Port, links: &[Link]) -> Option<String> {
+    if from.vrs.len() != to.vrs.len() {
+        return Some(format!("size mismatch: '{}' has {} elements, '{}' has {}", from.name, from.vrs.len(), to.name, to.vrs.len()));
+    }
+    if let (Some(a), Some(b)) = (&from.unit, &to.unit) {
+        if a != b {
+            return Some(format!("unit mismatch: '{}' is in {a}, '{}' in {b}", from.name, to.name));
+        }
+    }
+    links
+        .iter()
+        .find(|l| l.to.component == to.component && l.to.vrs.iter().any(|v| to.vrs.contains(v)))
+        .map(|other| format!("input '{}' is already fed by '{}'; an input takes one connection", to.name, other.from.name))
 }
 
 /// The Robin data links of `coupling.interface = "robin-neumann"`, as (link,

@@ -105,7 +105,7 @@ pub enum Mode {
     Parallel,
 }
 
-/// What the group's components exchange on a feedback connection.
+/// What the group's components exchange on a connection between them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Interface {
@@ -113,8 +113,9 @@ pub enum Interface {
     /// condition for the fluid).
     #[default]
     DirichletNeumann,
-    /// Each feedback connection `a.P.x -> b.Q.y` also carries the source's Robin data: every
-    /// output `P.robin.<s>` of `a` goes to the input `Q.robin.<s>` of `b` (`bind::robin_links`).
+    /// Each connection `a.P.x -> b.Q.y` within the group also carries the source's Robin data:
+    /// every output `P.robin.<s>` of `a` goes to the input `Q.robin.<s>` of `b`
+    /// (`bind::robin_links`).
     RobinNeumann,
 }
 

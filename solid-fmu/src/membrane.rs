@@ -96,6 +96,8 @@ pub struct Membrane {
     /// Robin–Neumann: per dof, the fluid's inertia β that moves with the wall (g/s), taken
     /// into the step implicitly: the end-of-step load is f_end − β u (`set_fluid_inertia`).
     fluid_inertia: Vec<f64>,
+    /// |N| per node: the size of its area vector, ∫ φ n over its triangles.
+    nodal_area: Vec<f64>,
     rhs: Vec<f64>,
     work: Vec<f64>,
     pub state: MembraneState,
@@ -241,6 +243,14 @@ impl Membrane {
         for i in 0..n {
             spring[i] += edge_spring[i];
         }
+        let mut normal = vec![[0.0; 3]; nodes.len()];
+        for t in &triangles {
+            let av = area_vector(t.map(|i| nodes[i]));
+            for &i in t {
+                (0..3).for_each(|c| normal[i][c] += av[c] / 3.0);
+            }
+        }
+        let nodal_area = normal.into_iter().map(norm).collect();
         let k_membrane = SparseColMat::try_new_from_triplets(n, n, &triplets).map_err(|e| format!("membrane stiffness: {e:?}"))?;
         let mut clamped = vec![false; n];
         for &i in clamped_nodes {
@@ -259,6 +269,7 @@ impl Membrane {
             viscous_time,
             factor: None,
             fluid_inertia: vec![0.0; n],
+            nodal_area,
             rhs: vec![0.0; n],
             work: vec![0.0; n],
             state: MembraneState { y: vec![0.0; n], u: vec![0.0; n] },
@@ -365,22 +376,14 @@ impl Membrane {
     /// (cm²·s/g). The pressure's nodal force is p |N| (N the nodal area vector) and the
     /// mid-point load takes half of its end value; the node's mass, damping, supports and the
     /// fluid's inertia answer it, ½|N| / (M/Δt + (C + β)/2 + Δt K_s/4) from the step matrix's
-    /// diagonal. The
-    /// membrane stiffness is left out: against one node alone its diagonal (mostly transverse
+    /// diagonal. The membrane stiffness is left out: against one node alone its diagonal (mostly transverse
     /// shear) is far stiffer than against the smooth motions that carry the added mass, a
     /// uniform dilation's hoop stiffness adding 2.4% on the pressure-wave tube at Δt = 1e-4,
     /// the diagonal 36% (`membrane_tests.rs`). A converged coupling does not depend on it.
     /// Clamped nodes: 0.
     pub fn normal_compliance(&self, dt: f64, out: &mut [f64]) {
-        let mut normal = vec![[0.0; 3]; self.nodes.len()];
-        for t in &self.triangles {
-            let av = area_vector(t.map(|i| self.nodes[i]));
-            for &i in t {
-                (0..3).for_each(|c| normal[i][c] += av[c] / 3.0);
-            }
-        }
-        for (i, n) in normal.iter().enumerate() {
-            let (area, j) = (norm(*n), 3 * i);
+        for (i, &area) in self.nodal_area.iter().enumerate() {
+            let j = 3 * i;
             out[i] = if self.clamped[j] || !(area > 0.0) { 0.0 } else { 0.5 * area / (self.mass[j] / dt + 0.5 * (self.dashpot[j] + self.fluid_inertia[j]) + 0.25 * dt * self.spring[j]) };
         }
     }

@@ -172,6 +172,12 @@ impl RingWall {
         precision.max(overflow)
     }
 
+    /// The step matrix's diagonal at node i: 2m/Δt² + c/Δt + K_ii/2.
+    fn pivot(&self, i: usize, dt: f64) -> f64 {
+        let m = self.params.rho_s * self.params.h * self.weight[i];
+        2.0 * m / (dt * dt) + self.support.c_s[i] * self.weight[i] / dt + self.stiffness(i).0 / 2.0
+    }
+
     fn factorize(&mut self, dt: f64) -> Result<(), StepError> {
         if matches!(&self.factor, Some((d, _)) if *d == dt) {
             return Ok(());
@@ -183,10 +189,8 @@ impl RingWall {
         let n = self.nodes();
         let (mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         for i in 0..n {
-            let m = self.params.rho_s * self.params.h * self.weight[i];
-            let damping = self.support.c_s[i] * self.weight[i];
-            let (diag, coupling) = self.stiffness(i);
-            b[i] = 2.0 * m / (dt * dt) + damping / dt + diag / 2.0;
+            let coupling = self.stiffness(i).1;
+            b[i] = self.pivot(i, dt);
             if i > 0 {
                 a[i] = -coupling / 2.0;
             }
@@ -234,11 +238,7 @@ impl RingWall {
         match law {
             1 => 2.0 * area / (self.params.e * self.params.h / self.radius[i] - p_end),
             2 => d_area_d_eta / (self.params.hoop_stiffness_at(self.radius[i]) + self.support.k_s[i]),
-            _ => {
-                let m = self.params.rho_s * self.params.h * self.weight[i];
-                let pivot = 2.0 * m / (dt * dt) + self.support.c_s[i] * self.weight[i] / dt + self.stiffness(i).0 / 2.0;
-                d_area_d_eta * 0.5 * self.weight[i] / pivot
-            }
+            _ => d_area_d_eta * 0.5 * self.weight[i] / self.pivot(i, dt),
         }
     }
 

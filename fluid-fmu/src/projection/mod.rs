@@ -150,9 +150,9 @@ pub struct Projection {
     pressure_new: Vec<f64>,
     gradient: Vec<Point>,
     cached: Option<StepKey>,
-    /// Robin–Neumann: per node, |N_i| C_i (N_i the node's area vector on the Dirichlet
-    /// faces, C_i the wall's ∂(u·n̂)/∂p there), 0 off the Robin nodes; empty: Dirichlet.
-    robin_diagonal: Vec<f64>,
+    /// Robin–Neumann: (node i, |N_i| C_i) per Dirichlet node (N_i its area vector on the
+    /// Dirichlet faces, C_i the wall's ∂(u·n̂)/∂p there), in Dirichlet order; empty: Dirichlet.
+    robin_diagonal: Vec<(usize, f64)>,
     /// Per Dirichlet node: the pressure the wall's velocity answers, and C.
     robin_pressure: Vec<f64>,
     robin_compliance: Vec<f64>,

@@ -28,8 +28,8 @@ struct PressureOperator<'a> {
     gradient: &'a [Point],
     weight: &'a [f64],
     fixed: Option<&'a [u32]>,
-    /// Robin–Neumann's diagonal |N| C on the wall nodes (empty: none).
-    robin: &'a [f64],
+    /// Robin–Neumann's diagonal, (node, |N| C) on the wall nodes (empty: none).
+    robin: &'a [(usize, f64)],
     /// The input with the fixed nodes' entries zeroed.
     scratch: &'a RefCell<Vec<f64>>,
 }
@@ -67,7 +67,7 @@ impl Operator for PressureOperator<'_> {
                 y[j] -= dot(*g, xi);
             }
         }
-        for (i, r) in self.robin.iter().enumerate() {
+        for &(i, r) in self.robin {
             y[i] += r * x[i];
         }
         if let Some(fixed) = self.fixed {
@@ -175,10 +175,8 @@ impl Projection {
         }
         // Robin–Neumann: the wall's flux is given + n̂ C (p − p_w); its p part is in the
         // operator, its p_w part here (lumped, as the operator's).
-        if !self.robin_diagonal.is_empty() {
-            for (d, &i) in self.dirichlet.iter().enumerate() {
-                self.pressure_rhs[i] += self.robin_diagonal[i] * self.robin_pressure[d];
-            }
+        for (&(i, r), p) in self.robin_diagonal.iter().zip(&self.robin_pressure) {
+            self.pressure_rhs[i] += r * p;
         }
         // Lift the given pressures out of the free rows: b_F − A_FD p_D. A_FD p_D is kept
         // while the pressures and the operator stay (a coupling subiteration's case).

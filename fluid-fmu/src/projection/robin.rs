@@ -24,10 +24,7 @@ impl Projection {
             return Err(format!("the Robin data at Dirichlet node {d} are not usable: compliance {} (must be finite and non-negative), pressure {}", compliance[d], pressure[d]));
         }
         self.robin_diagonal.clear();
-        self.robin_diagonal.resize(self.nodes.len(), 0.0);
-        for (d, &i) in self.dirichlet.iter().enumerate() {
-            self.robin_diagonal[i] = self.dirichlet_normal[d].1 * compliance[d];
-        }
+        self.robin_diagonal.extend(self.dirichlet.iter().zip(&self.dirichlet_normal).zip(compliance).map(|((&i, &(_, area)), c)| (i, area * c)));
         self.robin_compliance.clear();
         self.robin_compliance.extend_from_slice(compliance);
         self.robin_pressure.clear();
