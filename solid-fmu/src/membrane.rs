@@ -378,8 +378,8 @@ impl Membrane {
     /// fluid's inertia answer it, ½|N| / (M/Δt + (C + β)/2 + Δt K_s/4) from the step matrix's
     /// diagonal. The membrane stiffness is left out: against one node alone its diagonal (mostly transverse
     /// shear) is far stiffer than against the smooth motions that carry the added mass, a
-    /// uniform dilation's hoop stiffness adding 2.4% on the pressure-wave tube at Δt = 1e-4,
-    /// the diagonal 36% (`membrane_tests.rs`). A converged coupling does not depend on it.
+    /// uniform dilation's hoop stiffness adding 2.4% on the pressure-wave tube at Δt = 1e-4
+    /// (`membrane_tests.rs`), the diagonal 36% (docs/fsi-3d.md). A converged coupling does not depend on it.
     /// Clamped nodes: 0.
     pub fn normal_compliance(&self, dt: f64, out: &mut [f64]) {
         for (i, &area) in self.nodal_area.iter().enumerate() {
