@@ -45,12 +45,10 @@ pub fn package_all() -> Result<Vec<PathBuf>> {
 /// Build every component library in release mode, then write target/fmu/<name>.fmu.
 pub fn package_components() -> Result<Vec<PathBuf>> {
     let components = all_components();
-    let mut cargo = Command::new(env!("CARGO"));
-    cargo.args(["build", "--release"]);
-    for c in &components {
-        cargo.args(["-p", c.package]);
-    }
-    run(&mut cargo)?;
+    // Every library of the workspace, not `-p` per component: features are resolved over the
+    // packages selected, so this is the feature set the tests and the master are built with,
+    // and neither compiles the components, fmi or faer a second time.
+    run(Command::new(env!("CARGO")).args(["build", "--release", "--workspace", "--lib"]))?;
     let out_dir = target_dir().join("fmu");
     fs::create_dir_all(&out_dir)?;
     components.iter().map(|c| package(c, "", None, &out_dir.join(format!("{}.fmu", c.name)))).collect()

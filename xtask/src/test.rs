@@ -24,10 +24,8 @@ pub fn run_all(python: bool) -> Result<()> {
     // profile is the release one), so nothing is compiled twice, and they test what ships.
     run(Command::new(env!("CARGO")).args(["test", "--release", "--workspace"]))?;
     if python {
-        // The Python tests drive the master and mesher binaries too. Built for the whole
-        // workspace, they get the tests' feature set (num-complex's `default` comes from
-        // another member), so faer and its dependencies are not compiled a second time
-        // as `-p master -p mesh` would (about 3.4 min on 2 cores).
+        // The Python tests drive the master and mesher binaries too, built with the
+        // workspace's feature set like everything above (xtask/Cargo.toml says why).
         run(Command::new(env!("CARGO")).args(["build", "--release", "--workspace", "--bins"]))?;
         let py = venv()?;
         let release = crate::target_dir().join("release");
