@@ -219,8 +219,8 @@ impl Runner {
         let acceleration = match c.acceleration {
             AccelerationKind::Constant => Acceleration::Constant(Constant { omega: c.omega }),
             AccelerationKind::Aitken => Acceleration::Aitken(Aitken::new(c.omega)),
-            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter).with_max_columns(c.max_columns).with_fields(fields.clone())),
-            AccelerationKind::IqnImvj => Acceleration::IqnImvj(IqnImvj::new(c.omega, c.restart, c.filter).with_max_columns(c.max_columns).with_fields(fields.clone())),
+            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter).with_filter_kind(c.filter_type).with_max_columns(c.max_columns).with_fields(fields.clone())),
+            AccelerationKind::IqnImvj => Acceleration::IqnImvj(IqnImvj::new(c.omega, c.restart, c.filter).with_filter_kind(c.filter_type).with_max_columns(c.max_columns).with_fields(fields.clone())),
         };
 
         let mut components = Vec::new();

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 use toml::Spanned;
+use crate::coupling::qr::FilterKind;
 
 /// An error in a scene, with the line it is on when known.
 #[derive(Debug, Clone, PartialEq)]
@@ -171,9 +172,12 @@ pub struct CouplingSpec {
     /// IQN-ILS: at most this many columns in the least-squares problem, newest first.
     #[serde(default = "fifty")]
     pub max_columns: usize,
-    /// IQN-ILS: QR filter; a column whose new direction is below `filter` times its norm is dropped (default 1e-3).
+    /// IQN-ILS and IQN-IMVJ: the QR filter's limit (default 1e-3; for QR1 near 1e-6).
     #[serde(default = "filter")]
     pub filter: f64,
+    /// Which QR filter (`qr1`, `qr2`, `qr3`; default `qr3`, `coupling/qr.rs`).
+    #[serde(default)]
+    pub filter_type: FilterKind,
     /// A residual this many times the first of the step means divergence.
     #[serde(default = "divergence")]
     pub divergence: f64,

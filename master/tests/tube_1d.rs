@@ -103,6 +103,21 @@ fn iqn_imvj_carries_its_jacobian_and_needs_fewer_iterations_than_iqn_ils() {
 }
 
 #[test]
+fn the_three_qr_filters_converge_and_their_iterations_are_pinned() {
+    // IQN-ILS with the scene's 8 reused steps. QR3 (the default) and QR2 test the same
+    // criterion (one updates, one rebuilds): 1980 and 1996 iterations. QR1's test against the
+    // whole R keeps more nearly dependent columns: 3257 (docs/master.md#qr-filters).
+    let mut totals = Vec::new();
+    for (kind, limit) in [("qr3", "1e-3"), ("qr2", "1e-3"), ("qr1", "1e-6")] {
+        let dir = scratch(&format!("tube-1d-{kind}"));
+        let out = run(&scene(), &dir, &["--set", &format!("coupling.filter_type={kind}"), "--set", &format!("coupling.filter={limit}")]);
+        assert!(out.status.success(), "{kind}: {}", stderr(&out));
+        totals.push(summary(&dir)["iterations_total"].as_u64().unwrap());
+    }
+    assert_eq!(totals, vec![1980, 1996, 3257]);
+}
+
+#[test]
 fn tissue_support_stiffens_the_tube_as_the_tube_law_says() {
     let dir = scratch("tube-1d-supported");
     let out = run(&scene(), &dir, &["--set", "components.wall.parameters={ R0 = 0.5, h = 0.1, E = 3e6, nu = 0.3, rho_s = 1.2, \"region[1].k_s\" = 1e6 }"]);

@@ -43,6 +43,9 @@ enum Task {
         /// The coupling's iterations as the wall's density falls (docs/fsi-3d.md).
         #[arg(long)]
         added_mass: bool,
+        /// The QR filters of IQN-ILS and IQN-IMVJ on the 1D and 3D tubes (docs/master.md).
+        #[arg(long)]
+        qr_filters: bool,
         /// The mesh studies (docs/mesh-study.md): the coupled 3D tube, 5k to 198k fluid nodes,
         /// the same tube under a smooth pulse, and the aorta, 1.8k to 111k; about an hour.
         /// One study or one mesh: python tests/python/mesh_study.py aorta --levels 12.
@@ -50,7 +53,12 @@ enum Task {
         mesh_study: bool,
     },
     /// The stability map of the 1D tube: docs/stability-1d.{csv,md,png}.
-    Stability,
+    Stability {
+        /// The 3D tube's map instead (coarse mesh, Dirichlet- and Robin-Neumann):
+        /// docs/stability-3d.{csv,md,png}, about 20 minutes on one core.
+        #[arg(long)]
+        three_d: bool,
+    },
     /// The speed-versus-accuracy chart of the pressure-wave tube and the aorta (1D, 3D coarse
     /// to fine, each coupling scheme) against the mesh study's finest runs:
     /// docs/speed-accuracy.{md,png,json}, about 12 minutes.
@@ -88,13 +96,14 @@ fn main() -> Result<()> {
         Task::Bless => package::bless(),
         Task::Test { no_python } => test::run_all(!no_python),
         Task::Venv => test::venv().map(|_| ()),
-        Task::Stability => {
+        Task::Stability { three_d } => {
             package::package_all()?;
             run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
             let py = test::venv()?;
-            run(Command::new(py).arg("tests/python/stability_map.py").env("FSI_MASTER", target_dir().join("release/master")))
+            let script = if three_d { "tests/python/stability_map_3d.py" } else { "tests/python/stability_map.py" };
+            run(Command::new(py).arg(script).env("FSI_MASTER", target_dir().join("release/master")))
         }
-        Task::Bench { fsi_3d, fsi_scaling, added_mass, mesh_study } => {
+        Task::Bench { fsi_3d, fsi_scaling, added_mass, qr_filters, mesh_study } => {
             package::package_all()?;
             run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
             let py = test::venv()?;
@@ -106,6 +115,9 @@ fn main() -> Result<()> {
             }
             if added_mass {
                 return run(Command::new(&py).arg("tests/python/bench_added_mass.py"));
+            }
+            if qr_filters {
+                return run(Command::new(&py).arg("tests/python/bench_qr_filters.py"));
             }
             if mesh_study {
                 return run(Command::new(&py).arg("tests/python/mesh_study.py"));

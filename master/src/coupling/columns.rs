@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::convergence::Field;
 use super::norm;
-use super::qr::Qr;
+use super::qr::{Filter, FilterKind, Qr};
 
 /// One column pair: Δr and ΔH(x).
 pub type Column = (Vec<f64>, Vec<f64>);
@@ -54,7 +54,7 @@ impl StepColumns {
     /// Records the iteration (x, H(x)) and returns r = H(x) − x: the weights at the step's
     /// first iteration, a new column in front from the iteration before, and the QR of the
     /// weighted Δr of `columns` followed by `older` (newest first, at most `max_columns`).
-    pub fn record(&mut self, x: &[f64], x_tilde: &[f64], older: &[&Column], filter: f64, max_columns: usize) -> Vec<f64> {
+    pub fn record(&mut self, x: &[f64], x_tilde: &[f64], older: &[&Column], filter: Filter, max_columns: usize) -> Vec<f64> {
         let r: Vec<f64> = x_tilde.iter().zip(x).map(|(a, b)| a - b).collect();
         if self.weights.len() != x.len() {
             self.weights = field_weights(&self.fields, x, x_tilde);
@@ -68,8 +68,9 @@ impl StepColumns {
             self.columns.truncate(max_columns);
         }
         self.previous = Some((r.clone(), x_tilde.to_vec()));
+        // QR2 builds afresh at every iteration; the others update.
         let updated = match (&mut self.qr, &newest) {
-            (Some(qr), Some(v)) => qr.insert_newest(v, filter, max_columns),
+            (Some(qr), Some(v)) if filter.kind != FilterKind::Qr2 => qr.insert_newest(v, filter, max_columns),
             _ => false,
         };
         if !updated {

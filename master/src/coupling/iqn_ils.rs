@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use super::columns::{Column, StepColumns};
 use super::convergence::Field;
+use super::qr::{Filter, FilterKind};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct IqnIls {
@@ -32,7 +33,7 @@ pub struct IqnIls {
     /// max-used-iterations); it bounds the O(k² n) cost of a step's first iteration and the
     /// O(k n) cost of the others.
     pub max_columns: usize,
-    pub filter: f64,
+    pub filter: Filter,
     /// This step's columns, weights and QR.
     step: StepColumns,
     /// Columns of past steps, newest step first.
@@ -41,7 +42,12 @@ pub struct IqnIls {
 
 impl IqnIls {
     pub fn new(initial_omega: f64, reuse: usize, filter: f64) -> Self {
-        IqnIls { initial_omega, reuse, max_columns: 50, filter, step: StepColumns::default(), past: VecDeque::new() }
+        IqnIls { initial_omega, reuse, max_columns: 50, filter: Filter::qr3(filter), step: StepColumns::default(), past: VecDeque::new() }
+    }
+
+    pub fn with_filter_kind(mut self, kind: FilterKind) -> Self {
+        self.filter.kind = kind;
+        self
     }
 
     pub fn with_max_columns(mut self, max_columns: usize) -> Self {

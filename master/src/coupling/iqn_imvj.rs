@@ -27,7 +27,7 @@ use faer::Mat;
 
 use super::convergence::Field;
 use super::columns::{Column, StepColumns};
-use super::qr::Qr;
+use super::qr::{Filter, FilterKind, Qr};
 use super::dot;
 
 /// Singular values of the merged Jacobian below this share of the largest are dropped.
@@ -47,7 +47,7 @@ pub struct IqnImvj {
     /// Steps after which the Jacobian's terms are merged (RS-SVD).
     pub restart: usize,
     pub max_columns: usize,
-    pub filter: f64,
+    pub filter: Filter,
     /// This step's columns, weights and QR.
     step: StepColumns,
     /// The inverse Jacobian of the past steps, Σ W̃ Z.
@@ -56,7 +56,12 @@ pub struct IqnImvj {
 
 impl IqnImvj {
     pub fn new(initial_omega: f64, restart: usize, filter: f64) -> Self {
-        IqnImvj { initial_omega, restart: restart.max(1), max_columns: 50, filter, step: StepColumns::default(), terms: Vec::new() }
+        IqnImvj { initial_omega, restart: restart.max(1), max_columns: 50, filter: Filter::qr3(filter), step: StepColumns::default(), terms: Vec::new() }
+    }
+
+    pub fn with_filter_kind(mut self, kind: FilterKind) -> Self {
+        self.filter.kind = kind;
+        self
     }
 
     pub fn with_max_columns(mut self, max_columns: usize) -> Self {

@@ -14,7 +14,51 @@
 //! fresh build only while no drop would be undone; round-off aside, that is the only
 //! difference.
 
+use serde::{Deserialize, Serialize};
+
 use super::{dot, norm};
+
+/// Which test keeps the least-squares columns independent (preCICE's filters: Haelterman et
+/// al. 2016 for QR1 and QR2, Davis, Schulte and Uekermann 2022 for QR3). ε is the limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FilterKind {
+    /// The factorization is updated; then columns with |R_jj| < ε ‖R‖_F are deleted, the
+    /// newest first, until none is left. A relative test on the whole R: ε near 1e-6.
+    Qr1,
+    /// The factorization is built afresh at every iteration by modified Gram–Schmidt, newest
+    /// first; a column whose direction orthogonal to the newer kept ones is shorter than ε
+    /// times its norm is dropped.
+    Qr2,
+    /// The factorization is updated, and each kept column is tested with QR2's criterion,
+    /// |R_jj| < ε times its norm. An offending column is deleted by Givens rotations (where
+    /// preCICE rebuilds with QR2); within a step a dropped column stays dropped.
+    #[default]
+    Qr3,
+}
+
+/// A filter and its limit ε.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Filter {
+    pub kind: FilterKind,
+    pub limit: f64,
+}
+
+impl Filter {
+    /// QR3 (the default) with limit ε.
+    pub fn qr3(limit: f64) -> Filter {
+        Filter { kind: FilterKind::Qr3, limit }
+    }
+
+    /// QR2 and QR3 measure a column against its own norm when it is orthogonalized; QR1 does
+    /// not (it keeps every column that round-off leaves a direction, then tests R).
+    fn build_limit(self) -> f64 {
+        match self.kind {
+            FilterKind::Qr1 => LOST,
+            FilterKind::Qr2 | FilterKind::Qr3 => self.limit,
+        }
+    }
+}
 
 #[derive(Debug, Clone, Default)]
 pub struct Qr {
@@ -34,9 +78,18 @@ const LOST: f64 = 1e-8;
 impl Qr {
     /// The factorization of `columns` (newest first, already weighted), by modified
     /// Gram–Schmidt: a column whose direction orthogonal to the kept newer ones is below
-    /// `filter` times its norm is dropped.
-    pub fn build(columns: impl Iterator<Item = Vec<f64>>, filter: f64) -> Qr {
+    /// the limit times its norm is dropped (QR2, QR3); QR1 then tests R.
+    pub fn build(columns: impl Iterator<Item = Vec<f64>>, filter: Filter) -> Qr {
         let mut qr = Qr::default();
+        qr.orthogonalize(columns, filter.build_limit());
+        if filter.kind == FilterKind::Qr1 {
+            qr.apply_qr1(filter.limit);
+        }
+        qr
+    }
+
+    fn orthogonalize(&mut self, columns: impl Iterator<Item = Vec<f64>>, filter: f64) {
+        let qr = self;
         for (age, mut w) in columns.enumerate() {
             let length = norm(&w);
             if length == 0.0 {
@@ -64,7 +117,17 @@ impl Qr {
             qr.ages.push(age);
             qr.lengths.push(length);
         }
-        qr
+    }
+
+    /// QR1: delete the first kept column with |R_jj| < `limit` ‖R‖_F, then test again.
+    fn apply_qr1(&mut self, limit: f64) {
+        loop {
+            let frobenius = self.r.iter().flatten().map(|x| x * x).sum::<f64>().sqrt();
+            match (0..self.len()).find(|&j| self.r[j][j].abs() < limit * frobenius) {
+                Some(j) => self.delete(j),
+                None => return,
+            }
+        }
     }
 
     pub fn len(&self) -> usize {
@@ -89,7 +152,7 @@ impl Qr {
     /// Puts `v` (weighted) in front as the newest column, ages the others by one, drops those
     /// that the filter or `max_columns` exclude. Returns false, changing nothing, when v lies
     /// in the span of the kept columns to round-off: the caller then builds afresh.
-    pub fn insert_newest(&mut self, v: &[f64], filter: f64, max_columns: usize) -> bool {
+    pub fn insert_newest(&mut self, v: &[f64], filter: Filter, max_columns: usize) -> bool {
         let length = norm(v);
         if length == 0.0 {
             return false;
@@ -138,9 +201,13 @@ impl Qr {
         while self.ages.last().is_some_and(|&a| a >= max_columns) {
             self.delete(self.len() - 1);
         }
+        if filter.kind == FilterKind::Qr1 {
+            self.apply_qr1(filter.limit);
+            return true;
+        }
         let mut j = 0;
         while j < self.len() {
-            if self.r[j][j].abs() < filter * self.lengths[j] {
+            if self.r[j][j].abs() < filter.limit * self.lengths[j] {
                 self.delete(j);
             } else {
                 j += 1;
