@@ -39,7 +39,10 @@ pub(crate) struct Component {
     pub name: String,
     pub slave: Slave,
     can_interpolate: bool,
-    /// Time in its FMI calls, in `clock` ticks.
+    /// Time in its FMI calls, in `clock` ticks. In the time loop a visit (its inputs set, its
+    /// step, its outputs read) is timed as a whole, the master's copying between those calls
+    /// included: two clock reads per visit rather than two per call (a read costs about 17 ns
+    /// on the 2-core machine, a 0D call about 80).
     pub time: u64,
     saved: Option<FmuState>,
     pub checkpoint: Option<FmuState>,
@@ -53,6 +56,9 @@ pub(crate) struct LinkState {
     pub at_end: Vec<f64>,
     pub has_end: bool,
     buf: Vec<f64>,
+    /// An earlier link that reads the same output (component, variables and type): its
+    /// values are copied rather than read again.
+    same_output_as: Option<usize>,
 }
 
 /// What a checkpoint holds of the master, next to each component's serialized FMU state.
@@ -102,9 +108,10 @@ impl Component {
         r
     }
 
-    /// `fmi2DoStep(at.t, h)`; a discarded step may be the component's request to stop.
+    /// `fmi2DoStep(at.t, h)`, untimed (the caller times the visit); a discarded step may be
+    /// the component's request to stop.
     fn do_step(&mut self, at: At, h: f64) -> Result<(), Failure> {
-        match self.timed(|s| s.do_step(at.t, h)) {
+        match self.slave.do_step(at.t, h) {
             Ok(_) => Ok(()),
             Err(e) => Err(crate::stop::step_failed(&self.slave, &self.name, at, h, e)),
         }
@@ -244,12 +251,15 @@ impl Runner {
             .map_err(|e| call_failed(&bc.name, at, e))?;
             components.push(comp);
         }
+        let same_output = |a: &Link, b: &Link| a.from.component == b.from.component && a.from.vrs == b.from.vrs && a.from.kind == b.from.kind;
+        let same_output_as: Vec<Option<usize>> = (0..bound.links.len()).map(|l| (0..l).find(|&j| same_output(&bound.links[j], &bound.links[l]))).collect();
         let links = bound
             .links
             .into_iter()
-            .map(|link| {
+            .zip(same_output_as)
+            .map(|(link, same_output_as)| {
                 let len = link.from.vrs.len();
-                LinkState { at_tc: vec![0.0; len], at_end: vec![0.0; len], has_end: false, buf: vec![0.0; len], link }
+                LinkState { at_tc: vec![0.0; len], at_end: vec![0.0; len], has_end: false, buf: vec![0.0; len], same_output_as, link }
             })
             .collect();
         // The explicit limit reads a pass's residual as the interface's mismatch. Under
@@ -299,7 +309,7 @@ impl Runner {
             let comp = &mut self.components[c];
             comp.timed(|s| s.exit_initialization_mode().map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
             ready[c] = true;
-            self.read_outputs(c, at, false)?;
+            self.visit(c, |r| r.read_outputs(c, at, false))?;
         }
         for l in 0..self.links.len() {
             self.read_link(l, at, false)?;
@@ -307,12 +317,19 @@ impl Runner {
         Ok(())
     }
 
+    /// Read link `l`'s output (untimed: within a visit, or at initialization). A link whose
+    /// output an earlier link reads too copies that link's values, read just before.
     fn read_link(&mut self, l: usize, at: At, end: bool) -> Result<(), Failure> {
-        let ls = &mut self.links[l];
-        let comp = &mut self.components[ls.link.from.component];
-        comp.timed(|s| values::get(s, ls.link.from.kind, &ls.link.from.vrs, &mut ls.buf)).map_err(|e| call_failed(&comp.name, at, e))?;
-        if let Some(k) = ls.buf.iter().position(|v| !v.is_finite()) {
-            return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} at {at}", ls.link.from.name, k + 1, comp.name, ls.buf[k])));
+        let (earlier, rest) = self.links.split_at_mut(l);
+        let ls = &mut rest[0];
+        if let Some(j) = ls.same_output_as {
+            ls.buf.copy_from_slice(&earlier[j].buf);
+        } else {
+            let comp = &self.components[ls.link.from.component];
+            values::get(&comp.slave, ls.link.from.kind, &ls.link.from.vrs, &mut ls.buf).map_err(|e| call_failed(&comp.name, at, e))?;
+            if let Some(k) = ls.buf.iter().position(|v| !v.is_finite()) {
+                return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} at {at}", ls.link.from.name, k + 1, comp.name, ls.buf[k])));
+            }
         }
         let factor = ls.link.factor;
         let target = if end {
@@ -343,7 +360,7 @@ impl Runner {
             let comp = &mut self.components[c];
             let vrs = &ls.link.to.vrs;
             let kind = ls.link.to.kind;
-            comp.timed(|s| values::set(s, kind, vrs, &ls.at_tc)).map_err(|e| call_failed(&comp.name, at, e))?;
+            values::set(&comp.slave, kind, vrs, &ls.at_tc).map_err(|e| call_failed(&comp.name, at, e))?;
             // Integer and Boolean inputs take no derivatives (they are piecewise constant).
             if comp.can_interpolate && kind == BaseType::Real {
                 if ls.has_end {
@@ -353,17 +370,28 @@ impl Runner {
                 } else {
                     ls.buf.iter_mut().for_each(|d| *d = 0.0);
                 }
-                comp.timed(|s| s.set_input_derivatives(vrs, &ls.buf).map(|_| ())).map_err(|e| call_failed(&comp.name, at, e))?;
+                comp.slave.set_input_derivatives(vrs, &ls.buf).map_err(|e| call_failed(&comp.name, at, e))?;
             }
         }
         Ok(())
     }
 
+    /// One visit of component `c`, timed as a whole (`Component::time`).
     fn step_component(&mut self, c: usize, at: At) -> Result<(), Failure> {
-        self.set_inputs(c, at)?;
-        let h = self.h;
-        self.components[c].do_step(at, h)?;
-        self.read_outputs(c, at, true)
+        self.visit(c, |r| {
+            r.set_inputs(c, at)?;
+            let h = r.h;
+            r.components[c].do_step(at, h)?;
+            r.read_outputs(c, at, true)
+        })
+    }
+
+    /// `f`, its time booked to component `c`.
+    fn visit<T>(&mut self, c: usize, f: impl FnOnce(&mut Self) -> Result<T, Failure>) -> Result<T, Failure> {
+        let start = crate::clock::ticks();
+        let result = f(self);
+        self.components[c].time += crate::clock::ticks().saturating_sub(start);
+        result
     }
 
     fn interface_values(&self, out: &mut Vec<f64>, end: bool) {
@@ -395,7 +423,8 @@ impl Runner {
             }
             Mode::Parallel => {
                 for i in 0..self.group.len() {
-                    self.set_inputs(self.group[i], at)?;
+                    let c = self.group[i];
+                    self.visit(c, |r| r.set_inputs(c, at))?;
                 }
                 let h = self.h;
                 let group = &self.group;
@@ -404,13 +433,21 @@ impl Runner {
                     .iter_mut()
                     .enumerate()
                     .filter(|(i, _)| group.contains(i))
-                    .map(|(_, comp)| Box::new(move || comp.do_step(at, h)) as Job<Result<(), Failure>>)
+                    .map(|(_, comp)| {
+                        Box::new(move || {
+                            let start = crate::clock::ticks();
+                            let result = comp.do_step(at, h);
+                            comp.time += crate::clock::ticks().saturating_sub(start);
+                            result
+                        }) as Job<Result<(), Failure>>
+                    })
                     .collect();
                 let workers = self.workers.as_ref().expect("started with the parallel mode");
                 let results = workers.run(jobs);
                 results.into_iter().map(|r| r.unwrap_or_else(|_| Err(Failure::error("a component's thread panicked".into())))).collect::<Result<Vec<()>, Failure>>()?;
                 for i in 0..self.group.len() {
-                    self.read_outputs(self.group[i], at, true)?;
+                    let c = self.group[i];
+                    self.visit(c, |r| r.read_outputs(c, at, true))?;
                 }
             }
         }

@@ -254,7 +254,16 @@ impl Slave {
     /// First-order input derivatives (the master's end-of-step iterate, DESIGN.md time convention).
     pub fn set_input_derivatives(&self, vr: &[u32], values: &[f64]) -> Result<fmi2Status, CallError> {
         assert_eq!(vr.len(), values.len());
-        let order = vec![1 as fmi2Integer; vr.len()];
+        // The orders, all 1: from a static array for the usual few inputs (no allocation
+        // per call on a 0D component's step), else a vector.
+        const ONES: [fmi2Integer; 32] = [1; 32];
+        let many;
+        let order: &[fmi2Integer] = if vr.len() <= ONES.len() {
+            &ONES[..vr.len()]
+        } else {
+            many = vec![1 as fmi2Integer; vr.len()];
+            &many
+        };
         // SAFETY: live instance; all arrays have vr.len() elements.
         let s = unsafe { (self.library.functions.fmi2SetRealInputDerivatives)(self.component, vr.as_ptr(), vr.len(), order.as_ptr(), values.as_ptr()) };
         self.check("fmi2SetRealInputDerivatives", s)
