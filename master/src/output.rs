@@ -133,6 +133,7 @@ pub struct Summary {
     /// Steps accepted at the iteration limit (on_max_iterations = "accept").
     pub unconverged_steps: u64,
     pub wall_time_s: f64,
+    /// Per component, `Component::time` (its visits in the time loop and its other calls).
     pub time_in_components_s: Vec<ComponentTime>,
     pub time_in_master_s: f64,
     /// Per interface field, the largest residual an accepted step left: what explicit coupling
