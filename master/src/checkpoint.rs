@@ -18,9 +18,10 @@ use crate::rundir::Identity;
 const CURRENT: &str = "checkpoint";
 /// `master.state` begins with this tag and the layout of what follows. Bump the layout when
 /// `MasterState` or anything it holds (the accelerations, the predictor) changes shape, so that
-/// a checkpoint of another master is refused by name instead of misread.
+/// a checkpoint of another master is refused by name instead of misread. Layout 3: the IQN
+/// filters carry their kind (QR1, QR2, QR3) beside their limit.
 const TAG: &[u8; 8] = b"fsi-mstr";
-const LAYOUT: u32 = 2;
+const LAYOUT: u32 = 3;
 const NEW: &str = "checkpoint.tmp";
 const OLD: &str = "checkpoint.old";
 
