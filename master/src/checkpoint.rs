@@ -12,8 +12,29 @@ use std::fs::{self, File};
 use std::io::Write;
 use std::path::Path;
 
-use crate::run::{Failure, MasterState, Runner};
+use crate::failure::Failure;
+use serde::{Deserialize, Serialize};
+
+use crate::coupling::scheme::CouplingState;
+use crate::output::FieldMax;
+use crate::run::Runner;
 use crate::rundir::Identity;
+
+/// What a checkpoint holds of the master, next to each component's serialized FMU state.
+#[derive(Serialize, Deserialize)]
+pub(crate) struct MasterState {
+    pub step: u64,
+    pub links_at_tc: Vec<Vec<f64>>,
+    /// The coupling scheme's predictor and acceleration (`coupling::scheme`).
+    pub coupling: CouplingState,
+    pub iterations_total: u64,
+    pub unconverged_steps: u64,
+    pub series_len: u64,
+    pub coupling_len: u64,
+    pub residual_max: Vec<FieldMax>,
+    /// The scene and FMUs the checkpoint belongs to.
+    pub identity: crate::rundir::Identity,
+}
 
 const CURRENT: &str = "checkpoint";
 /// `master.state` begins with this tag and the layout of what follows. Bump the layout when
@@ -118,8 +139,7 @@ pub(crate) fn restore(runner: &mut Runner, dir: &Path, identity: &Identity) -> R
         l.at_tc = v.clone();
         l.has_end = false;
     }
-    runner.predictor = state.predictor.clone();
-    runner.acceleration = state.acceleration.clone();
+    runner.coupling.restore(&state.coupling);
     Ok(state)
 }
 

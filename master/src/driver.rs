@@ -9,9 +9,11 @@ use std::time::{Duration, Instant};
 use crate::bind::Bound;
 use crate::checkpoint;
 use crate::output::{ComponentTime, CsvFile, FieldMax, Status, Summary, Written};
-use crate::run::{Failure, MasterState, Runner};
+use crate::failure::Failure;
+use crate::checkpoint::MasterState;
+use crate::run::Runner;
 use crate::rundir::Identity;
-use crate::scene::{LoadedScene, Scheme};
+use crate::scene::LoadedScene;
 
 pub struct Options {
     pub out_dir: PathBuf,
@@ -134,12 +136,12 @@ fn open(runner: &mut Runner, opts: &Options, identity: &Identity, summary: &mut 
             first_step: state.step,
         });
     }
-    summary.residual_max = runner.residual_max();
+    summary.residual_max = runner.coupling.residual_max();
     let mut series = CsvFile::create(&series_path, &runner.output_header()).map_err(|e| io_failure(&series_path, e))?;
     let mut line = String::new();
     runner.output_line(0, runner.time_of_step(0), &mut line)?;
     series.line(&line).map_err(|e| io_failure(&series_path, e))?;
-    let coupling = CsvFile::create(&coupling_path, &runner.coupling_header()).map_err(|e| io_failure(&coupling_path, e))?;
+    let coupling = CsvFile::create(&coupling_path, &runner.coupling.header()).map_err(|e| io_failure(&coupling_path, e))?;
     Ok(Files { series, coupling, first_step: 0 })
 }
 
@@ -163,7 +165,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
         };
         summary.steps = k + 1;
         summary.iterations_total += iterations as u64;
-        if !converged && runner.scheme == Scheme::Implicit {
+        if !converged && runner.coupling.implicit() {
             summary.unconverged_steps += 1;
         }
         let t = runner.time_of_step(k + 1);
@@ -204,8 +206,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
             let state = MasterState {
                 step: k + 1,
                 links_at_tc: runner.links.iter().map(|l| l.at_tc.clone()).collect(),
-                predictor: runner.predictor.clone(),
-                acceleration: runner.acceleration.clone(),
+                coupling: runner.coupling.state(),
                 iterations_total: summary.iterations_total,
                 unconverged_steps: summary.unconverged_steps,
                 series_len: series.len,

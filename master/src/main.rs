@@ -7,6 +7,7 @@ mod clock;
 mod coupling;
 mod demo;
 mod driver;
+mod failure;
 mod info;
 mod locate;
 mod output;

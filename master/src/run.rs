@@ -1,6 +1,7 @@
 //! The time loop. Each step: step the components that only feed the coupled group; save the
-//! group's states; predict the interface; subiterate (restore, step the group, residual,
-//! acceleration) until converged; step the components fed by the group; accept.
+//! group's states; subiterate (restore, step the group with the interface iterate, read its
+//! image) until the coupling scheme (`coupling::scheme`) ends the step; step the components
+//! fed by the group; accept.
 //!
 //! Every input is set by one rule: its value at the start of the step, and, when the producing
 //! output already has a value at the end of the step (its producer stepped before, or the
@@ -9,31 +10,14 @@
 
 use fmi::import::{CallError, FmuState, Slave};
 use fmi::model_description::BaseType;
-use serde::{Deserialize, Serialize};
 
 use crate::bind::{Bound, Link, Parameter};
-use crate::coupling::convergence::{measure, Field, FieldResidual};
-use crate::coupling::{aitken::Aitken, constant::Constant, explicit::ExplicitLimit, iqn_ils::IqnIls, iqn_imvj::IqnImvj, predictor::Predictor, Acceleration};
-use crate::output::{FieldMax, Status};
+use crate::coupling::convergence::FieldResidual;
+use crate::coupling::scheme::{interface_fields, Coupling, InterfaceLink, Pass};
+use crate::failure::{call_failed, At, Failure};
+use crate::scene::{LoadedScene, Mode};
 use crate::values;
 use crate::workers::{Job, Workers};
-use crate::scene::{AccelerationKind, Interface, LoadedScene, Mode, OnMaxIterations, Scheme};
-
-/// Why a run stopped early.
-#[derive(Debug)]
-pub struct Failure {
-    pub status: Status,
-    pub message: String,
-}
-
-impl Failure {
-    pub(crate) fn error(message: String) -> Self {
-        Failure { status: Status::Error, message }
-    }
-    pub(crate) fn diverged(message: String) -> Self {
-        Failure { status: Status::Diverged, message }
-    }
-}
 
 pub(crate) struct Component {
     pub name: String,
@@ -59,45 +43,6 @@ pub(crate) struct LinkState {
     /// An earlier link that reads the same output (component, variables and type): its
     /// values are copied rather than read again.
     same_output_as: Option<usize>,
-}
-
-/// What a checkpoint holds of the master, next to each component's serialized FMU state.
-#[derive(Serialize, Deserialize)]
-pub(crate) struct MasterState {
-    pub step: u64,
-    pub links_at_tc: Vec<Vec<f64>>,
-    pub predictor: Predictor,
-    pub acceleration: Acceleration,
-    pub iterations_total: u64,
-    pub unconverged_steps: u64,
-    pub series_len: u64,
-    pub coupling_len: u64,
-    pub residual_max: Vec<FieldMax>,
-    /// The scene and FMUs the checkpoint belongs to.
-    pub identity: crate::rundir::Identity,
-}
-
-/// Where in the run a call failed, for messages.
-#[derive(Clone, Copy)]
-pub(crate) struct At {
-    pub step: u64,
-    pub t: f64,
-    pub iteration: usize,
-    /// Before the first step: instantiation, parameters, initialization mode.
-    pub init: bool,
-}
-
-impl std::fmt::Display for At {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.init {
-            return write!(f, "initialization (t = {})", self.t);
-        }
-        write!(f, "step {} (t = {}), iteration {}", self.step, self.t, self.iteration)
-    }
-}
-
-pub(crate) fn call_failed(c: &str, at: At, e: CallError) -> Failure {
-    Failure::error(format!("component '{c}' failed at {at}: {e}"))
 }
 
 impl Component {
@@ -127,18 +72,11 @@ pub(crate) struct Runner {
     pre: Vec<usize>,
     group: Vec<usize>,
     post: Vec<usize>,
-    /// Links that carry the interface unknown, and their fields.
+    /// Links that carry the interface unknown.
     interface: Vec<usize>,
-    fields: Vec<Field>,
-    pub scheme: Scheme,
+    /// The group's scheme: its fields, acceleration, predictor and limits.
+    pub coupling: Coupling,
     mode: Mode,
-    max_iterations: usize,
-    on_max: OnMaxIterations,
-    divergence: f64,
-    /// Explicit coupling: the largest residual a pass may leave.
-    explicit: Option<ExplicitLimit>,
-    pub predictor: Predictor,
-    pub acceleration: Acceleration,
     start: f64,
     h: f64,
     pub steps: u64,
@@ -190,45 +128,15 @@ impl Runner {
                 l.from.kind, l.from.name, l.to.name
             )));
         }
-        let mut fields = Vec::new();
-        let mut offset = 0;
-        for &i in &interface {
-            let l = &bound.links[i];
-            let len = l.from.vrs.len();
-            let spec = scene
-                .coupling
-                .convergence
-                .iter()
-                .find(|c| c.field.get_ref() == &l.from.name || c.field.get_ref() == &l.to.name)
-                .or_else(|| scene.coupling.convergence.iter().find(|c| c.field.get_ref() == "*"));
-            let (relative, absolute) = match (spec, l.robin_of) {
-                (Some(s), _) => (s.relative, s.absolute),
-                // Robin data follow the field they belong to: accelerated with it, never
-                // holding the iteration (an infinite absolute tolerance, weight 0 in IQN's
-                // least squares), unless the scene names them.
-                (None, Some(_)) => (None, Some(f64::INFINITY)),
-                (None, None) => (Some(1e-6), None),
-            };
-            fields.push(Field { name: l.from.name.clone(), range: offset..offset + len, relative, absolute });
-            offset += len;
-        }
-        for c in &scene.coupling.convergence {
-            let name = c.field.get_ref();
-            if name != "*" && !fields.iter().any(|f| &f.name == name || bound.links.iter().any(|l| &l.to.name == name && f.name == l.from.name)) {
-                let known: Vec<&str> = fields.iter().map(|f| f.name.as_str()).collect();
-                return Err(Failure::error(loaded
-                    .error(&c.field.span(), format!("coupling.convergence names field '{name}', which is not an interface field of the group (fields: {})", if known.is_empty() { "none".into() } else { known.join(", ") }))
-                    .to_string()));
-            }
-        }
-
-        let c = &scene.coupling;
-        let acceleration = match c.acceleration {
-            AccelerationKind::Constant => Acceleration::Constant(Constant { omega: c.omega }),
-            AccelerationKind::Aitken => Acceleration::Aitken(Aitken::new(c.omega)),
-            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(c.omega, c.reuse, c.filter).with_filter_kind(c.filter_type).with_max_columns(c.max_columns).with_fields(fields.clone())),
-            AccelerationKind::IqnImvj => Acceleration::IqnImvj(IqnImvj::new(c.omega, c.restart, c.filter).with_filter_kind(c.filter_type).with_max_columns(c.max_columns).with_fields(fields.clone())),
-        };
+        let interface_links: Vec<InterfaceLink> = interface
+            .iter()
+            .map(|&i| {
+                let l = &bound.links[i];
+                InterfaceLink { from: &l.from.name, to: &l.to.name, len: l.from.vrs.len(), robin: l.robin_of.is_some() }
+            })
+            .collect();
+        let consumers: Vec<(&str, &str)> = bound.links.iter().map(|l| (l.from.name.as_str(), l.to.name.as_str())).collect();
+        let coupling = Coupling::new(&scene.coupling, interface_fields(loaded, &interface_links, &consumers)?);
 
         let mut components = Vec::new();
         for bc in &bound.components {
@@ -262,10 +170,6 @@ impl Runner {
                 LinkState { at_tc: vec![0.0; len], at_end: vec![0.0; len], has_end: false, buf: vec![0.0; len], same_output_as, link }
             })
             .collect();
-        // The explicit limit reads a pass's residual as the interface's mismatch. Under
-        // Robin–Neumann the receiver took the iterate in Robin form, not as given, so that
-        // residual is the step's change instead, no measure of the error: no limit then.
-        let explicit = (c.scheme == Scheme::Explicit && c.interface != Interface::RobinNeumann).then(|| ExplicitLimit::new(*c.explicit_max_residual.get_ref(), fields.len()));
         let mut runner = Runner {
             components,
             links,
@@ -275,15 +179,8 @@ impl Runner {
             group,
             post,
             interface,
-            fields,
-            scheme: c.scheme,
-            mode: c.mode,
-            max_iterations: if c.scheme == Scheme::Explicit { 1 } else { c.max_iterations.max(1) },
-            on_max: c.on_max_iterations,
-            divergence: c.divergence,
-            explicit,
-            predictor: Predictor::new(*c.predictor.get_ref() as usize),
-            acceleration,
+            coupling,
+            mode: scene.coupling.mode,
             start,
             h,
             steps,
@@ -394,25 +291,6 @@ impl Runner {
         result
     }
 
-    fn interface_values(&self, out: &mut Vec<f64>, end: bool) {
-        out.clear();
-        for &l in &self.interface {
-            let ls = &self.links[l];
-            out.extend_from_slice(if end { &ls.at_end } else { &ls.at_tc });
-        }
-    }
-
-    fn set_interface(&mut self, x: &[f64]) {
-        let mut offset = 0;
-        for &l in &self.interface {
-            let ls = &mut self.links[l];
-            let n = ls.at_tc.len();
-            ls.at_end.copy_from_slice(&x[offset..offset + n]);
-            ls.has_end = true;
-            offset += n;
-        }
-    }
-
     /// One pass over the group with the interface iterate `x` already in place.
     fn step_group(&mut self, at: At) -> Result<(), Failure> {
         match self.mode {
@@ -465,8 +343,7 @@ impl Runner {
         let mut iterations = 0;
         let mut converged_all = true;
         if !self.group.is_empty() {
-            let implicit = self.scheme == Scheme::Implicit;
-            if implicit {
+            if self.coupling.implicit() {
                 for i in 0..self.group.len() {
                     let c = self.group[i];
                     let comp = &mut self.components[c];
@@ -477,12 +354,9 @@ impl Runner {
                     comp.saved = Some(result.map_err(|e| call_failed(&comp.name, at, e))?);
                 }
             }
-            self.acceleration.start_step();
-            let mut x = Vec::new();
-            self.interface_values(&mut x, false);
-            self.predictor.predict(&mut x);
-            let (mut x_tilde, mut next) = (Vec::with_capacity(x.len()), vec![0.0; x.len()]);
-            let mut history: Vec<f64> = Vec::new();
+            let mut at_start = Vec::new();
+            interface_values(&self.links, &self.interface, &mut at_start, false);
+            self.coupling.start_step(&at_start);
             loop {
                 iterations += 1;
                 at.iteration = iterations;
@@ -493,59 +367,16 @@ impl Runner {
                         comp.slave.set_state(st).map_err(|e| call_failed(&comp.name, at, e))?;
                     }
                 }
-                self.set_interface(&x);
+                set_interface(&mut self.links, &self.interface, self.coupling.iterate());
                 self.step_group(at)?;
-                self.interface_values(&mut x_tilde, true);
-                let (converged, r) = measure(&self.fields, &x, &x_tilde);
-                let total: f64 = r.iter().map(|f| f.absolute * f.absolute).sum::<f64>().sqrt();
-                history.push(total);
-                residuals = r;
-                if !total.is_finite() {
-                    return Err(Failure::diverged(format!("the interface residual became {total} at {at}{}{}", largest(&self.fields, &residuals), describe(&history))));
-                }
-                if let Some(limit) = &mut self.explicit {
-                    limit.check(&self.fields, &x, &residuals).map_err(|m| Failure::diverged(format!("at step {k} (t = {t}): {m}")))?;
-                }
-                if !implicit || converged {
+                interface_values(&self.links, &self.interface, self.coupling.image_mut(), true);
+                if let Pass::Done { converged } = self.coupling.judge(at)? {
                     converged_all = converged;
                     break;
                 }
-                if iterations >= 3 && total > self.divergence * history[0] {
-                    return Err(Failure::diverged(format!(
-                        "the coupling diverges at {at}: the residual grew by more than {:e} times{}{}",
-                        self.divergence,
-                        largest(&self.fields, &residuals),
-                        describe(&history)
-                    )));
-                }
-                if iterations >= self.max_iterations {
-                    if self.on_max == OnMaxIterations::Error {
-                        let (first, last) = (history[0], history[history.len() - 1]);
-                        let trend = if last > first {
-                            let advice = match self.acceleration {
-                                Acceleration::IqnIls(_) | Acceleration::IqnImvj(_) => "lower coupling.omega or the time step",
-                                Acceleration::Aitken(_) => "use iqn-ils, or lower coupling.omega",
-                                Acceleration::Constant(_) => "lower coupling.omega or use aitken or iqn-ils",
-                            };
-                            format!("the residual grew from {first:.3e} to {last:.3e}: the iteration diverges ({advice})")
-                        } else {
-                            format!("the residual fell from {first:.3e} to {last:.3e}, not below the tolerance (raise coupling.max_iterations or relax the tolerances{})", near_zero_hint(&self.fields, &residuals))
-                        };
-                        return Err(Failure::diverged(format!(
-                            "not converged in {} iterations at step {k} (t = {t}); {trend}{}{}; coupling.on_max_iterations = \"accept\" would go on",
-                            self.max_iterations,
-                            largest(&self.fields, &residuals),
-                            describe(&history)
-                        )));
-                    }
-                    converged_all = false;
-                    break;
-                }
-                self.acceleration.next(&x, &x_tilde, &mut next);
-                x.copy_from_slice(&next);
             }
-            self.acceleration.end_step();
-            self.predictor.accept(&x_tilde);
+            residuals = self.coupling.residuals().to_vec();
+            self.coupling.end_step();
         }
         for i in 0..self.post.len() {
             self.step_component(self.post[i], at)?;
@@ -560,61 +391,38 @@ impl Runner {
     }
 
     /// The interface fields, each with no residual yet.
-    pub fn residual_max(&self) -> Vec<FieldMax> {
-        self.fields.iter().map(|f| FieldMax::new(&f.name)).collect()
-    }
-
-    pub fn coupling_header(&self) -> Vec<String> {
-        let mut h = vec!["time".to_string(), "iterations".to_string()];
-        for f in &self.fields {
-            h.push(format!("{}.residual_abs", f.name));
-            h.push(format!("{}.residual_rel", f.name));
-        }
-        h
-    }
-
     pub fn time_of_step(&self, k: u64) -> f64 {
         self.start + k as f64 * self.h
     }
 
     pub fn scheme_name(&self) -> String {
-        let acc = match self.acceleration {
-            Acceleration::Constant(ref c) => format!("constant (omega = {})", c.omega),
-            Acceleration::Aitken(_) => "aitken".into(),
-            Acceleration::IqnIls(_) => "iqn-ils".into(),
-            Acceleration::IqnImvj(_) => "iqn-imvj".into(),
-        };
-        match (self.scheme, self.group.is_empty()) {
+        match (self.coupling.implicit(), self.group.is_empty()) {
             (_, true) => "explicit (no coupled group)".into(),
-            (Scheme::Explicit, false) => "explicit staggered".into(),
-            (Scheme::Implicit, false) => format!("implicit {:?}, {acc}", self.mode).to_lowercase(),
+            (false, false) => "explicit staggered".into(),
+            (true, false) => format!("implicit {:?}, {}", self.mode, self.coupling.acceleration_name()).to_lowercase(),
         }
     }
 }
 
-/// The field whose residual is largest (relative to its values), for messages.
-fn largest(fields: &[Field], residuals: &[FieldResidual]) -> String {
-    match fields.iter().zip(residuals).max_by(|a, b| a.1.relative.total_cmp(&b.1.relative)) {
-        Some((f, r)) if fields.len() > 1 => format!("; largest on field '{}' (relative {:.3e})", f.name, r.relative),
-        Some((f, _)) => format!("; field '{}'", f.name),
-        None => String::new(),
+/// The interface links' values, in order: at the start of the step, or at its end.
+fn interface_values(links: &[LinkState], interface: &[usize], out: &mut Vec<f64>, end: bool) {
+    out.clear();
+    for &l in interface {
+        let ls = &links[l];
+        out.extend_from_slice(if end { &ls.at_end } else { &ls.at_tc });
     }
 }
 
-/// A field that misses only a relative tolerance may be one whose values are near zero (an
-/// outlet pressure that starts at 0), which no relative measure can meet: name it.
-fn near_zero_hint(fields: &[Field], residuals: &[FieldResidual]) -> String {
-    let names: Vec<String> = fields.iter().zip(residuals).filter(|(f, r)| f.absolute.is_none() && !f.converged(r)).map(|(f, _)| format!("'{}'", f.name)).collect();
-    if names.is_empty() {
-        return String::new();
+/// The interface iterate `x` as the links' end-of-step values.
+fn set_interface(links: &mut [LinkState], interface: &[usize], x: &[f64]) {
+    let mut offset = 0;
+    for &l in interface {
+        let ls = &mut links[l];
+        let n = ls.at_tc.len();
+        ls.at_end.copy_from_slice(&x[offset..offset + n]);
+        ls.has_end = true;
+        offset += n;
     }
-    format!("; {} has only a relative tolerance, which a field near zero cannot meet: give it an absolute one in [[coupling.convergence]]", names.join(", "))
-}
-
-fn describe(history: &[f64]) -> String {
-    let shown: Vec<String> = history.iter().take(6).map(|r| format!("{r:.3e}")).collect();
-    let more = if history.len() > 6 { format!(" ... {:.3e}", history[history.len() - 1]) } else { String::new() };
-    format!("; residual per iteration: {}{more}", shown.join(" -> "))
 }
 
 /// Order components so that producers come before consumers where the links allow; cycles

@@ -3,7 +3,8 @@
 //! or 1); a String output is a quoted text cell (RFC 4180: quotes doubled), so that a comma in
 //! it does not split the row.
 
-use crate::run::{call_failed, At, Failure, Runner};
+use crate::failure::{call_failed, At, Failure};
+use crate::run::Runner;
 use crate::values;
 use fmi::model_description::BaseType;
 

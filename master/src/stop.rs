@@ -11,12 +11,12 @@ use fmi::ffi::{fmi2LastSuccessfulTime, fmi2Status, fmi2Terminated};
 use fmi::import::{CallError, Slave};
 
 use crate::output::Status;
-use crate::run::{At, Failure};
+use crate::failure::{At, Failure};
 
 /// What a failed `fmi2DoStep(at.t, h)` of component `name` means for the run.
 pub(crate) fn step_failed(slave: &Slave, name: &str, at: At, h: f64, e: CallError) -> Failure {
     if e.status != fmi2Status::DISCARD {
-        return crate::run::call_failed(name, at, e);
+        return crate::failure::call_failed(name, at, e);
     }
     let said = if e.messages.is_empty() { String::new() } else { format!(" ({})", e.messages.join("; ")) };
     match slave.get_boolean_status(fmi2Terminated) {

@@ -11,6 +11,7 @@ pub mod iqn_imvj;
 pub mod iqn_ils;
 pub mod predictor;
 pub mod qr;
+pub mod scheme;
 
 use serde::{Deserialize, Serialize};
 
