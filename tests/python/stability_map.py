@@ -32,7 +32,8 @@ DTS = [1e-3, 1e-4, 1e-5]
 RATIOS = [0.05, 0.24, 1.0, 10.0]  # ρs h/(ρf R); 0.24 is the tube's own (ρs = 1.2)
 KS = [0.0, 1e4, 1e6, 1e7]
 SCHEMES = {
-    "explicit": ["coupling.scheme=explicit", "coupling.predictor=1"],
+    # Stability, not accuracy: no limit on the residual an explicit pass leaves.
+    "explicit": ["coupling.scheme=explicit", "coupling.predictor=1", "coupling.explicit_max_residual=inf"],
     "constant 0.5": ["coupling.acceleration=constant", "coupling.omega=0.5"],
     "constant 0.1": ["coupling.acceleration=constant", "coupling.omega=0.1"],
     "constant 0.02": ["coupling.acceleration=constant", "coupling.omega=0.02"],
@@ -66,7 +67,7 @@ def run(case):
     outcome = "converged" if ok else ("slow" if "the residual fell" in message else "diverged")
     return {
         "dt": dt, "ratio": ratio, "k_s": k_s, "scheme": scheme, "status": outcome,
-        "iterations_mean": round(summary["iterations_mean"], 2) if ok else "", "kappa": round(kappa(dt, ratio, k_s), 3),
+        "iterations_mean": round(summary["iterations_mean"], 2) if ok else "", "steps": summary["steps"], "kappa": round(kappa(dt, ratio, k_s), 3),
     }
 
 
@@ -86,6 +87,8 @@ def main():
 
 
 def cell(r):
+    if r["status"] == "diverged" and r["scheme"] == "explicit":
+        return f"✗ {r['steps']}"  # the steps it completed before its values left physics
     return {"converged": f"{r['iterations_mean']}", "slow": "≥200", "diverged": "✗"}[r["status"]]
 
 
@@ -96,7 +99,8 @@ def write_markdown(rows):
         f"`cargo xtask stability` ({STEPS} steps of scenes/tube-1d.toml per run, relative tolerance 1e-8, at most 200",
         "iterations, IQN-ILS without reuse). Each cell: mean iterations per step; ✗ where the run diverged",
         "(a growing residual, NaN, a non-positive area); ≥200 where the residual fell but too slowly. κ is the added-mass estimate of",
-        "DESIGN.md; constant relaxation should converge for ω < 2/(1 + κ).",
+        "DESIGN.md; constant relaxation should converge for ω < 2/(1 + κ). Explicit runs (predictor 1) have no residual limit:",
+        "✗ n means their values left physics after n completed steps, 1.0 that they lasted the 40.",
         "",
     ]
     for dt in DTS:
