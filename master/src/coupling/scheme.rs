@@ -26,7 +26,8 @@ pub struct CouplingState {
 pub enum Pass {
     /// Not converged: pass again with the next iterate.
     Again,
-    /// The step ends; `converged` is false for a step accepted at the iteration limit.
+    /// The step ends; `converged` is false for a step accepted at the iteration limit and for
+    /// an explicit pass that left a residual above the tolerance.
     Done { converged: bool },
 }
 
