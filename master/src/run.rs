@@ -209,7 +209,8 @@ impl Runner {
             self.visit(c, |r| r.read_outputs(c, at, false))?;
         }
         for l in 0..self.links.len() {
-            self.read_link(l, at, false)?;
+            let c = self.links[l].link.from.component;
+            self.visit(c, |r| r.read_link(l, at, false))?;
         }
         Ok(())
     }

@@ -172,9 +172,9 @@ pub struct CouplingSpec {
     /// IQN-ILS: at most this many columns in the least-squares problem, newest first.
     #[serde(default = "fifty")]
     pub max_columns: usize,
-    /// IQN-ILS and IQN-IMVJ: the QR filter's limit (default 1e-3; for QR1 near 1e-6).
-    #[serde(default = "filter")]
-    pub filter: f64,
+    /// IQN-ILS and IQN-IMVJ: the QR filter's limit (default 1e-3, or 1e-6 for QR1: `filter_limit`).
+    #[serde(default)]
+    pub filter: Option<f64>,
     /// Which QR filter (`qr1`, `qr2`, `qr3`; default `qr3`, `coupling/qr.rs`).
     #[serde(default)]
     pub filter_type: FilterKind,
@@ -215,10 +215,18 @@ fn error() -> OnMaxIterations {
 fn order_zero() -> Spanned<u8> {
     Spanned::new(0..0, 0)
 }
-fn filter() -> f64 {
-    // Measured on tube-1d with reuse = 8: 1e-10 lets nearly dependent columns of old steps
-    // through and the iteration blows up; 1e-3 gives 5.0 iterations per step, 1e-2 5.6.
-    1e-3
+impl CouplingSpec {
+    /// The QR filter's limit: as given, or the default of its kind. QR2 and QR3 measure a
+    /// column against its own norm: on tube-1d with reuse = 8, 1e-10 lets nearly dependent
+    /// columns of old steps through and the iteration blows up, 1e-3 gives 4.95 iterations
+    /// per step, 1e-2 5.62. QR1 measures against the whole R: 1e-6 gives 8.14, 1e-5 15.88
+    /// (docs/master.md#qr-filters-cargo-xtask-bench---qr-filters).
+    pub fn filter_limit(&self) -> f64 {
+        self.filter.unwrap_or(match self.filter_type {
+            FilterKind::Qr1 => 1e-6,
+            FilterKind::Qr2 | FilterKind::Qr3 => 1e-3,
+        })
+    }
 }
 fn divergence() -> f64 {
     1e6

@@ -104,13 +104,14 @@ fn iqn_imvj_carries_its_jacobian_and_needs_fewer_iterations_than_iqn_ils() {
 
 #[test]
 fn the_three_qr_filters_converge_and_their_iterations_are_pinned() {
-    // IQN-ILS with the scene's 8 reused steps. QR3 (the default) and QR2 test the same
-    // criterion (one updates, one rebuilds): 1980 and 1996 iterations. QR1's test against the
-    // whole R keeps more nearly dependent columns: 3257 (docs/master.md#qr-filters).
+    // IQN-ILS with the scene's 8 reused steps, each filter at its default limit (the scene
+    // sets none: 1e-3, and 1e-6 for QR1). QR3 (the default) and QR2 test the same criterion
+    // (one updates, one rebuilds): 1980 and 1996 iterations. QR1's test against the whole R
+    // keeps more nearly dependent columns: 3257 (docs/master.md#qr-filters).
     let mut totals = Vec::new();
-    for (kind, limit) in [("qr3", "1e-3"), ("qr2", "1e-3"), ("qr1", "1e-6")] {
+    for kind in ["qr3", "qr2", "qr1"] {
         let dir = scratch(&format!("tube-1d-{kind}"));
-        let out = run(&scene(), &dir, &["--set", &format!("coupling.filter_type={kind}"), "--set", &format!("coupling.filter={limit}")]);
+        let out = run(&scene(), &dir, &["--set", &format!("coupling.filter_type={kind}")]);
         assert!(out.status.success(), "{kind}: {}", stderr(&out));
         totals.push(summary(&dir)["iterations_total"].as_u64().unwrap());
     }

@@ -99,8 +99,8 @@ impl Coupling {
         let acceleration = match spec.acceleration {
             AccelerationKind::Constant => Acceleration::Constant(Constant { omega: spec.omega }),
             AccelerationKind::Aitken => Acceleration::Aitken(Aitken::new(spec.omega)),
-            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(spec.omega, spec.reuse, spec.filter).with_filter_kind(spec.filter_type).with_max_columns(spec.max_columns).with_fields(fields.clone())),
-            AccelerationKind::IqnImvj => Acceleration::IqnImvj(IqnImvj::new(spec.omega, spec.restart, spec.filter).with_filter_kind(spec.filter_type).with_max_columns(spec.max_columns).with_fields(fields.clone())),
+            AccelerationKind::IqnIls => Acceleration::IqnIls(IqnIls::new(spec.omega, spec.reuse, spec.filter_limit()).with_filter_kind(spec.filter_type).with_max_columns(spec.max_columns).with_fields(fields.clone())),
+            AccelerationKind::IqnImvj => Acceleration::IqnImvj(IqnImvj::new(spec.omega, spec.restart, spec.filter_limit()).with_filter_kind(spec.filter_type).with_max_columns(spec.max_columns).with_fields(fields.clone())),
         };
         // The explicit limit reads a pass's residual as the interface's mismatch. Under
         // Robin–Neumann the receiver took the iterate in Robin form, not as given, so that
