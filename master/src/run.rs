@@ -355,9 +355,7 @@ impl Runner {
                     comp.saved = Some(result.map_err(|e| call_failed(&comp.name, at, e))?);
                 }
             }
-            let mut at_start = Vec::new();
-            interface_values(&self.links, &self.interface, &mut at_start, false);
-            self.coupling.start_step(&at_start);
+            self.coupling.start_step(|x| interface_values(&self.links, &self.interface, x, false));
             loop {
                 iterations += 1;
                 at.iteration = iterations;
@@ -376,7 +374,7 @@ impl Runner {
                     break;
                 }
             }
-            residuals = self.coupling.residuals().to_vec();
+            residuals = self.coupling.take_residuals();
             self.coupling.end_step();
         }
         for i in 0..self.post.len() {

@@ -5,6 +5,7 @@ the table goes to stdout (docs/master.md#qr-filters)."""
 
 import sys
 import tempfile
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -23,11 +24,7 @@ ACCELERATIONS = ["iqn-ils", "iqn-imvj"]
 
 
 def stop_of(scene):
-    text = (ROOT / "scenes" / scene).read_text()
-    for line in text.splitlines():
-        if line.strip().startswith("stop"):
-            return float(line.split("=")[1].split("#")[0])
-    raise ValueError(f"{scene}: no time.stop")
+    return tomllib.loads((ROOT / "scenes" / scene).read_text())["time"]["stop"]
 
 
 def main():

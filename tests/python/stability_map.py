@@ -86,10 +86,25 @@ def main():
     print(f"{len(rows)} runs: {counts}; docs/stability-1d.{{csv,md,png}} written")
 
 
-def cell(r):
-    if r["status"] == "diverged" and r["scheme"] == "explicit":
+def cell(r, max_iterations=200):
+    if r["status"] == "diverged" and "explicit" in r["scheme"]:
         return f"✗ {r['steps']}"  # the steps it completed before its values left physics
-    return {"converged": f"{r['iterations_mean']}", "slow": "≥200", "diverged": "✗"}[r["status"]]
+    return {"converged": f"{r['iterations_mean']}", "slow": f"≥{max_iterations}", "diverged": "✗"}[r["status"]]
+
+
+def tables(rows, dts, ratios, kss, schemes, max_iterations=200):
+    """One table per Δt: a row per mass ratio and k_s, a column per scheme (also the 3D map's)."""
+    lines = []
+    for dt in dts:
+        lines += [f"## Δt = {dt:g} s", "", "| ρs h/(ρf R) | k_s | κ | 2/(1+κ) | " + " | ".join(schemes) + " |",
+                  "|---|---|---|---|" + "---|" * len(schemes)]
+        for ratio in ratios:
+            for k_s in kss:
+                sel = {r["scheme"]: r for r in rows if r["dt"] == dt and r["ratio"] == ratio and r["k_s"] == k_s}
+                k = kappa(dt, ratio, k_s)
+                lines.append(f"| {ratio:g} | {k_s:g} | {k:.3g} | {2 / (1 + k):.3g} | " + " | ".join(cell(sel[s], max_iterations) for s in schemes) + " |")
+        lines.append("")
+    return lines
 
 
 def write_markdown(rows):
@@ -103,15 +118,7 @@ def write_markdown(rows):
         "✗ n means their values left physics after n completed steps, 1.0 that they lasted the 40.",
         "",
     ]
-    for dt in DTS:
-        lines += [f"## Δt = {dt:g} s", "", "| ρs h/(ρf R) | k_s | κ | 2/(1+κ) | " + " | ".join(SCHEMES) + " |",
-                  "|---|---|---|---|" + "---|" * len(SCHEMES)]
-        for ratio in RATIOS:
-            for k_s in KS:
-                sel = {r["scheme"]: r for r in rows if r["dt"] == dt and r["ratio"] == ratio and r["k_s"] == k_s}
-                k = kappa(dt, ratio, k_s)
-                lines.append(f"| {ratio:g} | {k_s:g} | {k:.3g} | {2 / (1 + k):.3g} | " + " | ".join(cell(sel[s]) for s in SCHEMES) + " |")
-        lines.append("")
+    lines += tables(rows, DTS, RATIOS, KS, SCHEMES)
     (DOCS / "stability-1d.md").write_text("\n".join(lines) + "\n")
 
 

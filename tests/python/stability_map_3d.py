@@ -23,7 +23,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from run_output import scene_with_mesh, tube_nodes
-from stability_map import kappa
+from stability_map import kappa, tables
 
 ROOT = Path(__file__).resolve().parents[2]
 MASTER = os.environ.get("FSI_MASTER", str(ROOT / "target" / "release" / "master"))
@@ -107,12 +107,6 @@ def main():
     print(f"{len(rows)} runs: {counts}; docs/stability-3d.{{csv,md,png}} written")
 
 
-def cell(r):
-    if r["status"] == "diverged" and "explicit" in r["scheme"]:
-        return f"✗ {r['steps']}"  # the steps an explicit run completed before it blew up
-    return {"converged": f"{r['iterations_mean']}", "slow": f"≥{MAX_ITERATIONS}", "diverged": "✗"}[r["status"]]
-
-
 def write_markdown(rows):
     lines = [
         "# Stability map of the 3D pressure-wave tube",
@@ -127,15 +121,7 @@ def write_markdown(rows):
         "(predictor 1) have no residual limit: ✗ n means the values blew up after n completed steps, 1.0 that they did not.",
         "",
     ]
-    for dt in DTS:
-        lines += [f"## Δt = {dt:g} s", "", "| ρs h/(ρf R) | k_s | κ | 2/(1+κ) | " + " | ".join(SCHEMES) + " |",
-                  "|---|---|---|---|" + "---|" * len(SCHEMES)]
-        for ratio in RATIOS:
-            for k_s in KS:
-                sel = {r["scheme"]: r for r in rows if r["dt"] == dt and r["ratio"] == ratio and r["k_s"] == k_s}
-                k = kappa(dt, ratio, k_s)
-                lines.append(f"| {ratio:g} | {k_s:g} | {k:.3g} | {2 / (1 + k):.3g} | " + " | ".join(cell(sel[s]) for s in SCHEMES) + " |")
-        lines.append("")
+    lines += tables(rows, DTS, RATIOS, KS, SCHEMES, MAX_ITERATIONS)
     (DOCS / "stability-3d.md").write_text("\n".join(lines) + "\n")
 
 

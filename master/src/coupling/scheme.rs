@@ -128,12 +128,11 @@ impl Coupling {
         self.implicit
     }
 
-    /// A step begins from the interface's values at its start; the first iterate is their
-    /// prediction (`iterate`).
-    pub fn start_step(&mut self, at_start: &[f64]) {
+    /// A step begins from the interface's values at its start, which `fill` writes (into the
+    /// iterate's own buffer); the first iterate is their prediction (`iterate`).
+    pub fn start_step(&mut self, fill: impl FnOnce(&mut Vec<f64>)) {
         self.acceleration.start_step();
-        self.x.clear();
-        self.x.extend_from_slice(at_start);
+        fill(&mut self.x);
         self.predictor.predict(&mut self.x);
         self.next.resize(self.x.len(), 0.0);
         self.history.clear();
@@ -204,9 +203,9 @@ impl Coupling {
         Ok(Pass::Again)
     }
 
-    /// The last pass's residuals, one per field.
-    pub fn residuals(&self) -> &[FieldResidual] {
-        &self.residuals
+    /// The last pass's residuals, one per field (each pass measures them afresh).
+    pub fn take_residuals(&mut self) -> Vec<FieldResidual> {
+        std::mem::take(&mut self.residuals)
     }
 
     /// The step is accepted: the acceleration keeps what it learnt, the predictor the image.
@@ -287,7 +286,10 @@ mod tests {
 
     /// Passes of `c` on H until the step ends: (passes, converged), or the failure.
     fn run_step(c: &mut Coupling, h: &dyn Fn(&[f64]) -> Vec<f64>) -> Result<(usize, bool), Failure> {
-        c.start_step(&[0.0; 4]);
+        c.start_step(|x| {
+            x.clear();
+            x.extend_from_slice(&[0.0; 4]);
+        });
         for iteration in 1.. {
             let image = h(c.iterate());
             *c.image_mut() = image;
