@@ -1,5 +1,5 @@
-//! The 3D fluid as an FMU, on a tube meshed from its config (resources/config.toml, the wall's
-//! geometry too). The wall mesh both components share is in resources/wall-mesh.vtu.
+//! The 3D fluid as an FMU, on the mesh its config names: the scene geometry's mesh file,
+//! shipped in resources/geometry/ to the wall as well (`mesh::shared`).
 //!
 //! Inputs: `wall.velocity[3N]` (x, y, z per wall node, in the wall mesh's order), for
 //! Robin–Neumann coupling `wall.robin.pressure[N]` and `wall.robin.compliance[N]`
@@ -13,9 +13,11 @@
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
 use fmi::model_description::ModelInfo;
 use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
-use mesh::geometry::TubeGeometry;
-use mesh::tube::TubeMesh;
-use mesh::vtu::{self, Cells, Field, Snapshots};
+use std::path::Path;
+use std::sync::Arc;
+
+use mesh::shared::{MeshConfig, SharedMesh};
+use mesh::vtu::{Cells, Field, Snapshots};
 
 use crate::inlet_profile::{InletProfile, Profile};
 use crate::projection::Projection;
@@ -31,29 +33,17 @@ pub enum InletKind {
     Pressure,
 }
 
+/// The fluid's own config key: `inlet = "flow" | "pressure"`.
 #[derive(Debug, Clone, PartialEq, Default, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
-struct FluidKeys {
+pub struct FluidKeys {
     #[serde(default)]
-    inlet: InletKind,
-}
-
-/// The tube's geometry and `inlet = "flow" | "pressure"`.
-#[derive(Debug, Clone, PartialEq, Default, serde::Deserialize)]
-#[serde(try_from = "toml::Table")]
-pub struct Fluid3dConfig {
-    pub geometry: TubeGeometry,
     pub inlet: InletKind,
 }
 
-impl TryFrom<toml::Table> for Fluid3dConfig {
-    type Error = String;
-    fn try_from(table: toml::Table) -> Result<Self, String> {
-        let (geometry, own) = TubeGeometry::split(table, &["inlet"])?;
-        let keys = <FluidKeys as serde::Deserialize>::deserialize(own).map_err(|e| format!("{} (inlet is \"flow\" or \"pressure\")", e.to_string().trim()))?;
-        Ok(Fluid3dConfig { geometry, inlet: keys.inlet })
-    }
-}
+/// The mesh (resources/geometry/<name>.mesh, the file the wall reads too), probes and the
+/// inlet's kind.
+pub type Fluid3dConfig = MeshConfig<FluidKeys>;
 
 /// The inlet's variables: given a flow (and its rate) it reports the mean pressure; given a
 /// pressure it reports the flow entering.
@@ -103,7 +93,7 @@ pub struct Fluid3dState {
 }
 
 pub struct Fluid3dFmu {
-    mesh: TubeMesh,
+    shared: Arc<SharedMesh>,
     ns: Projection,
     /// The inlet's profile when it takes a flow.
     inlet: Option<InletProfile>,
@@ -140,7 +130,7 @@ impl Fluid3dFmu {
             }
         }
         let pressure = io.slice_mut(v.wall_pressure);
-        for (k, &i) in self.mesh.wall_nodes.iter().enumerate() {
+        for (k, &i) in self.shared.mesh.wall_nodes.iter().enumerate() {
             pressure[k] = self.ns.state.p[i];
         }
         // The fluid's Robin data for the wall: the force without the part that moves with
@@ -163,7 +153,7 @@ impl Fluid3dFmu {
             io.set(flow, self.ns.traction_flux(self.first_port + k));
         }
         match v.inlet {
-            InletVars::Flow { pressure, .. } => io.set(pressure, self.ns.mean_pressure(&self.mesh.inlet)),
+            InletVars::Flow { pressure, .. } => io.set(pressure, self.ns.mean_pressure(&self.shared.mesh.inlet)),
             // The inlet is traction boundary 1, oriented outward.
             InletVars::Pressure { flow, .. } => io.set(flow, -self.ns.traction_flux(1)),
         }
@@ -171,18 +161,18 @@ impl Fluid3dFmu {
             let section = &self.probe_sections[k];
             io.set(v.probe_pressure[k], self.ns.mean_pressure(section));
             io.set(v.probe_flow[k], self.ns.flux(section));
-            let u = self.ns.state.u[self.mesh.centre_node(slice)];
-            let t = self.mesh.slices[slice].tangent;
+            let u = self.ns.state.u[self.shared.mesh.centre_node(slice)];
+            let t = self.shared.mesh.slices[slice].tangent;
             io.set(v.probe_velocity[k], u[0] * t[0] + u[1] * t[1] + u[2] * t[2]);
         }
     }
 
     fn snapshot(&self, k: u64) -> Result<(), ModelError> {
-        let n = self.mesh.nodes.len();
+        let n = self.shared.mesh.nodes.len();
         let state = &self.ns.state;
         let velocity: Vec<f64> = state.u.iter().flatten().copied().collect();
         let mut force = vec![0.0; 3 * n];
-        for (&i, d) in self.mesh.wall_nodes.iter().zip(&self.wall_dirichlet) {
+        for (&i, d) in self.shared.mesh.wall_nodes.iter().zip(&self.wall_dirichlet) {
             if let Some(d) = d {
                 for c in 0..3 {
                     force[3 * i + c] = -state.reaction[*d][c];
@@ -195,7 +185,7 @@ impl Fluid3dFmu {
             Field { name: "wall_force", components: 3, values: &force },
         ];
         self.snapshots
-            .write("fluid-3d", k, &self.mesh.nodes, Cells::Tetrahedra(&self.mesh.tets), &fields)
+            .write("fluid-3d", k, &self.shared.mesh.nodes, Cells::Tetrahedra(&self.shared.mesh.tets), &fields)
             .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot write the snapshot: {e}") })
     }
 }
@@ -241,12 +231,17 @@ impl Model for Fluid3dFmu {
          velocity, and <code>wall.robin.force</code>, the force with &beta; u added back. A converged coupling is the Dirichlet one.</p>"
     }
 
+    fn load_config(text: &str, dir: Option<&Path>) -> Result<Fluid3dConfig, String> {
+        Fluid3dConfig::load(text, dir)
+    }
+
     fn declare(t: &mut VariableTable, config: &Fluid3dConfig) -> Vars {
-        let mesh = config.geometry.mesh().expect("the geometry was checked when the config was read");
+        let mesh = &config.shared.mesh;
         let n = mesh.wall_nodes.len();
-        let probes = config.geometry.probes.len();
+        let probes = config.probes.len();
+        t.string_constant("mesh.hash", &config.shared.hash, "Hash of the mesh this FMU was packaged with (resources/geometry/); the master couples wall vectors only between FMUs of one mesh");
         let wall_velocity = t.input_vec("wall.velocity", 3 * n, "cm/s", 0.0, "Wall velocity, x y z per wall node");
-        let inlet = match config.inlet {
+        let inlet = match config.keys.inlet {
             InletKind::Flow => InletVars::Flow {
                 flow: t.input("inlet.flow", "cm3/s", 0.0, "Flow entering through the inlet"),
                 flow_rate: t.input("inlet.flow_rate", "cm3/s2", 0.0, "dQ/dt of the inlet flow (Womersley profile only)"),
@@ -270,7 +265,7 @@ impl Model for Fluid3dFmu {
             wall_force: t.output_vec("wall.force", 3 * n, "dyn", Feedthrough::None, "Force of the blood on each wall node, x y z"),
             outlet_flow: t.output("outlet.flow", "cm3/s", Feedthrough::None, "Flow leaving through the outlet"),
             ports: config
-                .geometry
+                .shared
                 .ports
                 .iter()
                 .enumerate()
@@ -307,7 +302,8 @@ impl Model for Fluid3dFmu {
     }
 
     fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
-        let mesh = v.config.geometry.mesh().map_err(ModelError::Numerical)?;
+        let shared = v.config.shared.clone();
+        let mesh = &shared.mesh;
         let (rho, mu) = (io.get(v.rho), io.get(v.mu));
         let profile = match io.integer(v.profile) {
             0 => Profile::Flat,
@@ -315,7 +311,7 @@ impl Model for Fluid3dFmu {
             _ => Profile::Womersley { omega: 2.0 * std::f64::consts::PI * io.get(v.womersley_frequency), mean: io.get(v.womersley_mean), rho, mu },
         };
         // The wall nodes are Dirichlet nodes, except inside the outlet ports.
-        let ports = v.config.geometry.port_layout(&mesh);
+        let ports = shared.port_layout();
         let mut dirichlet = Vec::new();
         let wall_dirichlet: Vec<Option<usize>> = (0..mesh.wall_nodes.len())
             .map(|k| {
@@ -369,7 +365,7 @@ impl Model for Fluid3dFmu {
                 }
             }
         }
-        let probe_slices: Vec<usize> = v.config.geometry.probes.iter().map(|&s| mesh.nearest_slice(s)).collect();
+        let probe_slices: Vec<usize> = v.config.probes.iter().map(|&s| mesh.nearest_slice(s)).collect();
         let probe_sections = probe_slices.iter().map(|&k| mesh.section(k)).collect();
         let snapshots = Snapshots::new(io.get(v.snapshot_interval), &io.string(v.output_dir))
             .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot create the snapshot folder: {e}") })?;
@@ -391,7 +387,7 @@ impl Model for Fluid3dFmu {
             probe_slices,
             probe_sections,
             snapshots,
-            mesh,
+            shared,
         };
         if fmu.snapshots.on() {
             fmu.snapshot(0)?;
@@ -468,7 +464,8 @@ impl Model for Fluid3dFmu {
         self.snapshots.written = s.snapshots;
     }
 
+    /// The mesh file, under the path the config names.
     fn generated_resources(config: &Fluid3dConfig) -> Result<fmi::ResourceFiles, String> {
-        Ok(vec![("wall-mesh.vtu".into(), vtu::wall_mesh(&config.geometry.mesh()?).into_bytes())])
+        Ok(config.resources())
     }
 }

@@ -146,7 +146,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         let fmu = Fmu::unpack(&source, &places.unpack_dir.join(name.get_ref())).map_err(|e| err(&span, format!("component '{}': {e}", name.get_ref())))?;
         if let Some(config) = &spec.config {
             let packaged = std::fs::read_to_string(fmu.dir.join("resources/config.toml")).ok().and_then(|t| toml::from_str::<toml::Value>(&t).ok());
-            if packaged.as_ref() != Some(config.get_ref()) {
+            if packaged.as_ref() != Some(&packaged_form(config.get_ref(), &scene.geometry)) {
                 return Err(err(
                     &config.span(),
                     format!(
@@ -164,6 +164,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         }
         components.push(BoundComponent { name: name.get_ref().clone(), fmu, parameters });
     }
+    let meshes: Vec<Option<&str>> = components.iter().map(|c| mesh_hash(&c.fmu.model_description)).collect();
     let component_names = || components.iter().map(|c| c.name.clone()).collect::<Vec<_>>().join(", ");
     let indices: Vec<HashMap<&str, usize>> = components.iter().map(|c| c.fmu.model_description.name_index()).collect();
 
@@ -203,7 +204,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         if from.kind != BaseType::Real && c.factor != 1.0 {
             return Err(err(&c.to.span(), format!("factor = {} on the {:?} connection '{}' -> '{}': only Real connections are scaled", c.factor, from.kind, from.name, to.name)));
         }
-        if let Some(m) = link_problem(&from, &to, &links) {
+        if let Some(m) = link_problem(&from, &to, &links).or_else(|| mesh_problem(&from, &to, &meshes, &components)) {
             return Err(err(&c.to.span(), m));
         }
         if !c.factor.is_finite() {
@@ -240,7 +241,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         for (parent, from, to) in added {
             let text = |s: String| Spanned::new(span.clone(), s);
             let (from, to) = (port(&text(from), Causality::Output, false)?, port(&text(to), Causality::Input, false)?);
-            let problem = if from.kind != to.kind { Some(format!("'{}' is {:?}, '{}' is {:?}", from.name, from.kind, to.name, to.kind)) } else { link_problem(&from, &to, &links) };
+            let problem = if from.kind != to.kind { Some(format!("'{}' is {:?}, '{}' is {:?}", from.name, from.kind, to.name, to.kind)) } else { link_problem(&from, &to, &links).or_else(|| mesh_problem(&from, &to, &meshes, &components)) };
             if let Some(m) = problem {
                 return Err(err(&span, format!("coupling.interface = \"robin-neumann\" connects '{}' to '{}': {m} (leave the Robin data to the option)", from.name, to.name)));
             }
@@ -257,6 +258,41 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         return Err(SceneError { file: loaded.path.clone(), line: None, message: "output.every must be at least 1".into() });
     }
     Ok(Bound { components, links, outputs, group, grid })
+}
+
+/// The config a component packaged for this scene carries: the scene's, with the table of the
+/// geometry it names in place of the name (and the name inside it), and the mesh file's path
+/// that packaging adds. Compared with the scene's, it tells a stale package from a current one.
+fn packaged_form(config: &toml::Value, geometries: &std::collections::BTreeMap<String, toml::Table>) -> toml::Value {
+    let mut config = config.clone();
+    if let Some(table) = config.as_table_mut() {
+        if let Some(name) = table.get("geometry").and_then(|g| g.as_str()).map(String::from) {
+            let mut geometry = geometries.get(&name).cloned().unwrap_or_default();
+            geometry.insert("name".into(), toml::Value::String(name.clone()));
+            table.insert("geometry".into(), toml::Value::Table(geometry));
+            table.insert("mesh".into(), toml::Value::String(format!("geometry/{name}.mesh")));
+        }
+    }
+    config
+}
+
+/// The hash of the mesh an FMU was packaged with: its String constant `mesh.hash`, if any.
+fn mesh_hash(md: &ModelDescription) -> Option<&str> {
+    md.model_variables.variables.iter().find(|v| v.name == "mesh.hash").and_then(|v| v.string.as_ref()).and_then(|s| s.start.as_deref())
+}
+
+/// What forbids a vector connection between two FMUs that both carry a mesh: different
+/// meshes. A vector on a mesh (a wall force per node, say) means something only on the mesh
+/// it was made on, even when another mesh has as many nodes; scalars (a flow, a pressure)
+/// may join FMUs of any meshes.
+fn mesh_problem(from: &Port, to: &Port, meshes: &[Option<&str>], components: &[BoundComponent]) -> Option<String> {
+    match (meshes[from.component], meshes[to.component]) {
+        (Some(a), Some(b)) if a != b && from.vrs.len() > 1 => Some(format!(
+            "mesh mismatch: '{}' is on the mesh of '{}' (mesh.hash {a}), '{}' on that of '{}' (mesh.hash {b}); a vector joins FMUs packaged with one mesh: give both components the same geometry and package the scene again (`cargo xtask run`)",
+            from.name, components[from.component].name, to.name, components[to.component].name
+        )),
+        _ => None,
+    }
 }
 
 /// What forbids the connection `from -> to` beside `links`: a size or unit mismatch, or an

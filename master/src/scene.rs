@@ -33,6 +33,11 @@ pub struct Scene {
     pub scene: Meta,
     pub time: TimeGrid,
     pub components: BTreeMap<Spanned<String>, ComponentSpec>,
+    /// The vessel geometries that components' configs name (`geometry = "<name>"`). Packaging
+    /// (`cargo xtask run`) meshes each once into the FMUs that name it; the master checks only
+    /// that every name a config gives has its table.
+    #[serde(default)]
+    pub geometry: BTreeMap<String, toml::Table>,
     #[serde(default)]
     pub connections: Vec<ConnectionSpec>,
     #[serde(default)]
@@ -366,6 +371,18 @@ fn load_with_origin(path: &Path, overrides: &[String], origin: &Path) -> Result<
         let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
         SceneError { file: path.to_path_buf(), line, message: e.message().trim().to_string() }
     })?;
+    for (component, spec) in &scene.components {
+        let Some(config) = &spec.config else { continue };
+        let Some(geometry) = config.get_ref().get("geometry") else { continue };
+        let known = || if scene.geometry.is_empty() { "none".to_string() } else { scene.geometry.keys().cloned().collect::<Vec<_>>().join(", ") };
+        let message = match geometry.as_str() {
+            Some(g) if scene.geometry.contains_key(g) => continue,
+            Some(g) => format!("components.{}.config: geometry = \"{g}\" has no [geometry.{g}] table (the scene's geometries: {})", component.get_ref(), known()),
+            None => format!("components.{}.config: geometry must name a [geometry.<name>] table of the scene (its geometries: {})", component.get_ref(), known()),
+        };
+        let line = text[..config.span().start.min(text.len())].matches('\n').count() + 1;
+        return Err(SceneError { file: path.to_path_buf(), line: Some(line), message });
+    }
     let name = scene
         .scene
         .name
@@ -426,6 +443,18 @@ fmu = "rcr"
         assert_eq!(text.lines().position(|l| l.starts_with("step")), MINIMAL.lines().position(|l| l.starts_with("step")));
         let e = apply_overrides(MINIMAL, &["time".into()], Path::new("x")).unwrap_err();
         assert!(e.message.contains("expected key=value"));
+    }
+
+    #[test]
+    fn a_config_must_name_a_geometry_of_the_scene() {
+        let geometry = "\n[geometry.tube]\nradius = 0.5\n";
+        let config = "config = { geometry = \"tube\", probes = [1.0] }\n";
+        assert!(parse(&format!("{MINIMAL}{config}{geometry}")).is_ok());
+        let e = parse(&format!("{MINIMAL}{}{geometry}", config.replace("\"tube\"", "\"tubee\""))).unwrap_err();
+        assert_eq!(e.line, Some(8), "{e}");
+        assert!(e.message.contains("geometry = \"tubee\" has no [geometry.tubee] table (the scene's geometries: tube)"), "{e}");
+        let e = parse(&format!("{MINIMAL}{}", config.replace("\"tube\"", "1"))).unwrap_err();
+        assert!(e.message.contains("geometry must name a [geometry.<name>] table of the scene (its geometries: none)"), "{e}");
     }
 
     #[test]

@@ -91,3 +91,29 @@ fn missing_packaged_components_name_the_fix() {
     let err = stderr(&out);
     assert!(err.contains("there is no folder of packaged components at target/fmu") && err.contains("pass --fmu-dir"), "{err}");
 }
+
+/// The 3D tube's fluid and a wall packaged for another scene: as many wall nodes, so the
+/// sizes agree, but another mesh file (the supported tube's geometry has its tissue region).
+/// The wall vectors are refused, naming both components; scalars between them would pass.
+#[test]
+fn a_wall_vector_between_fmus_of_different_meshes_is_refused() {
+    let dir = scratch("check-mesh");
+    let scenes = fmu_dir().join("scenes");
+    let text = std::fs::read_to_string(root().join("scenes/tube-3d.toml")).unwrap();
+    let with = |fluid: &str, wall: &str| {
+        let text = text
+            .replace("fmu = \"fluid-3d\"\nconfig = { geometry = \"tube\", probes = [0.0, 1.25, 2.5, 3.75, 5.0], inlet = \"pressure\" }", &format!("path = \"{}\"", scenes.join(fluid).display()))
+            .replace("fmu = \"solid-membrane\"\nconfig = { geometry = \"tube\", probes = [0.0, 1.25, 2.5, 3.75, 5.0] }", &format!("path = \"{}\"", scenes.join(wall).display()));
+        assert_eq!(text.matches("path = ").count(), 2, "scenes/tube-3d.toml's components changed");
+        let scene = dir.join(format!("{}.toml", wall.replace('/', "-")));
+        std::fs::write(&scene, text).unwrap();
+        scene
+    };
+    let out = check(&with("tube-3d/fluid.fmu", "tube-3d/wall.fmu"), &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = check(&with("tube-3d/fluid.fmu", "tube-3d-supported/wall.fmu"), &[]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    let e = stderr(&out);
+    assert!(e.contains("mesh mismatch: 'fluid.wall.force' is on the mesh of 'fluid' (mesh.hash ") && e.contains("'wall.wall.force' on that of 'wall'"), "{e}");
+    assert!(e.contains("give both components the same geometry"), "{e}");
+}

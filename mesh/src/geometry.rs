@@ -1,5 +1,6 @@
-//! The tube part of a 3D component's config: shape, size, resolution and probe positions.
-//! Fluid and wall are packaged with the same geometry, so they mesh the same wall.
+//! A scene's geometry table (`[geometry.<name>]`): the tube's shape, size and resolution,
+//! its outlet ports and its wall regions. It is meshed once, when the scene is packaged
+//! (`crate::shared`), and every component that names it reads that one mesh.
 
 use serde::Deserialize;
 
@@ -27,21 +28,49 @@ struct RawGeometry {
     #[serde(default = "default_wall_layer")]
     wall_layer: f64,
     #[serde(default)]
-    probes: Vec<f64>,
-    #[serde(default)]
     ports: Vec<Port>,
+    #[serde(default)]
+    regions: Vec<WallRegion>,
 }
 
 /// An outlet port on the wall, where a side branch leaves: the wall triangles whose centroid
 /// is within `radius` (cm) of the wall point at arc length `s` (cm) and `angle` (degrees from
 /// the frame's first normal) are an outlet instead of wall.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Port {
     pub name: String,
     pub s: f64,
     pub angle: f64,
     pub radius: f64,
+}
+
+/// A part of the wall with its own thickness and support: arc lengths [from, to] (cm) and,
+/// optionally, angles [angle_from, angle_to] (degrees from the frame's first normal; from >
+/// to wraps through 0). A triangle belongs to the last region that holds its centroid.
+#[derive(Debug, Clone, PartialEq, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallRegion {
+    pub name: String,
+    pub from: f64,
+    pub to: f64,
+    #[serde(default)]
+    pub angle_from: Option<f64>,
+    #[serde(default)]
+    pub angle_to: Option<f64>,
+}
+
+impl WallRegion {
+    /// Whether the point at arc length s (cm) and angle (degrees in [0, 360)) is in the region.
+    pub fn holds(&self, s: f64, angle_deg: f64) -> bool {
+        let along = self.from - 1e-9 <= s && s <= self.to + 1e-9;
+        let around = match (self.angle_from, self.angle_to) {
+            (Some(a0), Some(a1)) if a0 <= a1 => a0 <= angle_deg && angle_deg <= a1,
+            (Some(a0), Some(a1)) => angle_deg >= a0 || angle_deg <= a1,
+            _ => true,
+        };
+        along && around
+    }
 }
 
 fn default_radius() -> f64 {
@@ -66,34 +95,15 @@ fn default_wall_layer() -> f64 {
 /// The tube's centreline is one of: a straight tube of `length`; a bend of that arc length on
 /// a circle of `bend_radius` (cm); or `centreline = [[x, y, z], ...]`, a polyline, or with
 /// `spline = true` a Catmull–Rom spline through those points. `around`, `rings`, `along` and
-/// `wall_layer` (1 by default) as in [`TubeSpec`]; probes at arc lengths (cm); outlet `ports`
-/// on the wall.
+/// `wall_layer` (1 by default) as in [`TubeSpec`]; outlet `ports` on the wall; wall
+/// `regions` for the wall's support.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(try_from = "RawGeometry")]
 pub struct TubeGeometry {
     pub line: Centreline,
     pub spec: TubeSpec,
-    pub probes: Vec<f64>,
     pub ports: Vec<Port>,
-}
-
-/// The outlet ports on a tube mesh's wall.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PortLayout {
-    /// Per port, the indices (into `mesh.wall`) of its triangles.
-    pub triangles: Vec<Vec<usize>>,
-    /// Per wall triangle: whether a port holds it.
-    pub in_port: Vec<bool>,
-    /// Per wall node (position in `wall_nodes`): whether only port triangles touch it, so that
-    /// there is no wall there.
-    pub interior: Vec<bool>,
-}
-
-impl PortLayout {
-    /// The wall nodes inside the ports (positions in `wall_nodes`).
-    pub fn interior_nodes(&self) -> Vec<usize> {
-        (0..self.interior.len()).filter(|&i| self.interior[i]).collect()
-    }
+    pub regions: Vec<WallRegion>,
 }
 
 impl TryFrom<RawGeometry> for TubeGeometry {
@@ -138,9 +148,6 @@ impl TryFrom<RawGeometry> for TubeGeometry {
             }
         };
         let length = line.length();
-        if let Some(s) = r.probes.iter().find(|s| !(0.0..=length).contains(*s)) {
-            return Err(format!("probe at s = {s} is outside the tube [0, {length}]"));
-        }
         let spec = TubeSpec { radius: r.radius, around: r.around, rings: r.rings, along: r.along, wall_layer: r.wall_layer };
         spec.ring_fractions()?;
         for p in &r.ports {
@@ -148,16 +155,15 @@ impl TryFrom<RawGeometry> for TubeGeometry {
                 return Err(format!("port '{}': needs s within [0, {length}], a finite angle and a positive radius (got s = {}, angle = {}, radius = {})", p.name, p.s, p.angle, p.radius));
             }
         }
-        let geometry = TubeGeometry { line, spec, probes: r.probes, ports: r.ports };
-        if !geometry.ports.is_empty() {
-            let mesh = geometry.mesh()?;
-            for (p, triangles) in geometry.ports.iter().zip(geometry.port_triangles(&mesh)) {
-                if triangles.is_empty() {
-                    return Err(format!("port '{}' holds no wall triangle: make its radius larger than the wall's cells", p.name));
-                }
+        for r in &r.regions {
+            if !(r.from <= r.to) || r.from < 0.0 || r.to > length + 1e-9 {
+                return Err(format!("region '{}' = [{}, {}] is not an interval within [0, {length}]", r.name, r.from, r.to));
+            }
+            if r.angle_from.is_some() != r.angle_to.is_some() {
+                return Err(format!("region '{}': give both angle_from and angle_to, or neither", r.name));
             }
         }
-        Ok(geometry)
+        Ok(TubeGeometry { line, spec, ports: r.ports, regions: r.regions })
     }
 }
 
@@ -173,8 +179,8 @@ impl Default for TubeGeometry {
             rings: default_rings(),
             along: default_along(),
             wall_layer: default_wall_layer(),
-            probes: Vec::new(),
             ports: Vec::new(),
+            regions: Vec::new(),
         };
         TubeGeometry::try_from(raw).expect("valid defaults")
     }
@@ -209,40 +215,6 @@ impl TubeGeometry {
             })
             .collect()
     }
-
-    /// Where the ports are on the mesh's wall, worked out once for a component.
-    pub fn port_layout(&self, mesh: &TubeMesh) -> PortLayout {
-        let triangles = self.port_triangles(mesh);
-        let mut in_port = vec![false; mesh.wall.len()];
-        triangles.iter().flatten().for_each(|&t| in_port[t] = true);
-        let mut interior = vec![true; mesh.wall_nodes.len()];
-        for (t, tri) in mesh.wall_surface().iter().enumerate() {
-            if !in_port[t] {
-                tri.iter().for_each(|&i| interior[i] = false);
-            }
-        }
-        PortLayout { triangles, in_port, interior }
-    }
-
-    /// A component's config that is the geometry plus keys of its own: those keys go into the
-    /// second table, the rest must be a valid geometry.
-    pub fn split(mut table: toml::Table, own: &[&str]) -> Result<(TubeGeometry, toml::Table), String> {
-        let mut rest = toml::Table::new();
-        for key in own {
-            if let Some(v) = table.remove(*key) {
-                rest.insert(key.to_string(), v);
-            }
-        }
-        let geometry = TubeGeometry::deserialize(table).map_err(|e| {
-            let message = e.to_string().trim().to_string();
-            if message.contains("unknown field") {
-                format!("{message} (or one of: {})", own.join(", "))
-            } else {
-                message
-            }
-        })?;
-        Ok((geometry, rest))
-    }
 }
 
 #[cfg(test)]
@@ -255,8 +227,10 @@ mod tests {
         assert_eq!((g.spec.around, g.spec.rings, g.spec.along), (16, 4, 40));
         let m = g.mesh().unwrap();
         assert_eq!(m.nodes.len(), 41 * 65);
-        let bad: Result<TubeGeometry, _> = toml::from_str("probes = [6.0]");
-        assert!(bad.unwrap_err().to_string().contains("outside the tube"));
+        let bad: Result<TubeGeometry, _> = toml::from_str("regions = [{ name = \"spine\", from = 1.0, to = 6.0 }]");
+        assert!(bad.unwrap_err().to_string().contains("region 'spine' = [1, 6] is not an interval within [0, 5]"));
+        let bad: Result<TubeGeometry, _> = toml::from_str("regions = [{ name = \"spine\", from = 1.0, to = 2.0, angle_from = 150.0 }]");
+        assert!(bad.unwrap_err().to_string().contains("give both angle_from and angle_to"));
         let graded: TubeGeometry = toml::from_str("wall_layer = 0.2").unwrap();
         assert_eq!(graded.spec.wall_layer, 0.2);
         let bad: Result<TubeGeometry, _> = toml::from_str("wall_layer = 1.5");
@@ -268,32 +242,9 @@ mod tests {
         let bad: Result<TubeGeometry, _> = toml::from_str("length = 3.0\ncentreline = [[0, 0, 0], [0, 0, 1.0]]");
         assert!(bad.unwrap_err().to_string().contains("not both"));
         // An arch from four control points, as a spline.
-        let arch: TubeGeometry = toml::from_str("centreline = [[0, 0, 0], [0, 0, 4.0], [3.0, 0, 6.0], [6.0, 0, 4.0], [6.0, 0, 0]]\nspline = true\nprobes = [10.0]\nalong = 60").unwrap();
+        let arch: TubeGeometry = toml::from_str("centreline = [[0, 0, 0], [0, 0, 4.0], [3.0, 0, 6.0], [6.0, 0, 4.0], [6.0, 0, 0]]\nspline = true\nalong = 60").unwrap();
         assert_eq!(arch.line.points.len(), 4 * 8 + 1);
         let m = arch.mesh().unwrap();
         assert!(m.tets.iter().all(|t| crate::tube::signed_volume(&m.nodes, *t) > 0.0));
-    }
-}
-
-#[cfg(test)]
-mod port_tests {
-    use super::*;
-
-    #[test]
-    fn a_port_takes_the_wall_triangles_around_its_centre_and_frees_the_nodes_inside() {
-        let text = "radius = 1.25\nlength = 10.0\naround = 12\nrings = 2\nalong = 20\nports = [{ name = \"branch\", s = 5.0, angle = 180.0, radius = 0.6 }]";
-        let g: TubeGeometry = toml::from_str(text).unwrap();
-        let m = g.mesh().unwrap();
-        let layout = g.port_layout(&m);
-        let ports = &layout.triangles;
-        // The triangles that meet at the wall node (slice 10, angle 180°) have their centroids
-        // within 0.6 cm of it; those of the next ring out do not (measured: 8 triangles).
-        let centre = 10 * 12 + 6;
-        let touching: Vec<usize> = m.wall_surface().iter().enumerate().filter(|(_, t)| t.contains(&centre)).map(|(i, _)| i).collect();
-        assert!(touching.iter().all(|t| ports[0].contains(t)), "{:?} against {touching:?}", ports[0]);
-        assert_eq!(ports[0].len(), 8, "{:?}", ports[0]);
-        assert_eq!(layout.interior_nodes(), vec![centre]);
-        let bad: Result<TubeGeometry, _> = toml::from_str(&text.replace("radius = 0.6", "radius = 0.01"));
-        assert!(bad.unwrap_err().to_string().contains("holds no wall triangle"));
     }
 }

@@ -1,9 +1,11 @@
 //! Geometry that the fluid and the wall components share, so that both are packaged on the
 //! same nodes: the axial grid of 1D tubes; tetrahedral meshes of tubes swept along a
-//! centreline, with named regions and the wall's node order; quality; VTU output.
+//! centreline, with named regions and the wall's node order; the one mesh file a scene's
+//! components share; quality; VTU output.
 
 pub mod axial;
 pub mod geometry;
 pub mod quality;
+pub mod shared;
 pub mod tube;
 pub mod vtu;

@@ -131,7 +131,7 @@ impl Centreline {
 }
 
 /// Resolution and size of a tube mesh.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TubeSpec {
     pub radius: f64,
     /// Nodes around the circumference.
@@ -189,7 +189,7 @@ impl TubeSpec {
 }
 
 /// A tube mesh: nodes, tetrahedra, boundary triangles by region, and the wall's node order.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TubeMesh {
     pub nodes: Vec<Point>,
     pub tets: Vec<[usize; 4]>,
@@ -208,7 +208,7 @@ pub struct TubeMesh {
 
 /// A cross-section of the swept tube: its centre node's position, the centreline's unit
 /// tangent there, and its arc length.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Slice {
     pub centre: Point,
     pub tangent: Point,
@@ -316,6 +316,11 @@ impl TubeMesh {
 
     pub fn volume(&self) -> f64 {
         self.tets.iter().map(|t| signed_volume(&self.nodes, *t)).sum()
+    }
+
+    /// The centreline's arc length from inlet to outlet.
+    pub fn length(&self) -> f64 {
+        self.slices[self.spec.along].s
     }
 
     pub fn area(&self, triangles: &[[usize; 3]]) -> f64 {

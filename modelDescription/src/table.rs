@@ -265,6 +265,21 @@ impl VariableTable {
         }))
     }
 
+    /// A String constant (causality local): a fact about the FMU that tools read from its
+    /// modelDescription, such as the hash of the mesh it was packaged with.
+    pub fn string_constant(&mut self, name: &str, value: &str, description: &str) -> StringVar {
+        StringVar(self.push(Variable {
+            name: name.to_string(),
+            vr: 0,
+            description: description.to_string(),
+            causality: Causality::Local,
+            variability: Variability::Constant,
+            initial: Some(Initial::Exact),
+            value: Value::String { start: Some(value.to_string()) },
+            feedthrough: None,
+        }))
+    }
+
     /// A fixed String parameter.
     pub fn string_parameter(&mut self, name: &str, default: &str, description: &str) -> StringVar {
         StringVar(self.push(Variable {

@@ -1,6 +1,6 @@
-//! The membrane wall as an FMU, on the wall of a tube meshed from its config
-//! (resources/config.toml: the fluid's geometry, plus support regions and probe angles). The
-//! wall mesh both components share is in resources/wall-mesh.vtu.
+//! The membrane wall as an FMU, on the wall of the mesh its config names: the scene
+//! geometry's mesh file (with its support regions and outlet ports), shipped in
+//! resources/geometry/ to the fluid as well (`mesh::shared`).
 //!
 //! Inputs: `wall.force[3N]` (the blood's nodal force), `root.translation[3]`,
 //! `root.rotation[3]`, `root.center[3]` (the heart's rigid motion, for the inlet ring), and
@@ -17,83 +17,38 @@ use std::f64::consts::PI;
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
 use fmi::model_description::ModelInfo;
 use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
-use mesh::geometry::TubeGeometry;
+use std::path::Path;
+use std::sync::Arc;
+
+use mesh::shared::{MeshConfig, SharedMesh};
 use mesh::tube::TubeMesh;
-use mesh::vtu::{self, Cells, Field, Snapshots};
+use mesh::vtu::{Cells, Field, Snapshots};
 use serde::{Deserialize, Serialize};
 
 use crate::membrane::{EdgeSupport, Membrane, MembraneParams, MembraneState, Patch, Point};
 
-/// A part of the wall with its own thickness and support: arc lengths [from, to] (cm) and,
-/// optionally, angles [angle_from, angle_to] (degrees from the frame's first normal; from >
-/// to wraps through 0). A triangle belongs to the last region that holds its centroid.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct WallRegion {
-    pub name: String,
-    pub from: f64,
-    pub to: f64,
-    #[serde(default)]
-    pub angle_from: Option<f64>,
-    #[serde(default)]
-    pub angle_to: Option<f64>,
-}
-
-impl WallRegion {
-    fn holds(&self, s: f64, angle_deg: f64) -> bool {
-        let along = self.from - 1e-9 <= s && s <= self.to + 1e-9;
-        let around = match (self.angle_from, self.angle_to) {
-            (Some(a0), Some(a1)) if a0 <= a1 => a0 <= angle_deg && angle_deg <= a1,
-            (Some(a0), Some(a1)) => angle_deg >= a0 || angle_deg <= a1,
-            _ => true,
-        };
-        along && around
-    }
-}
-
+/// The wall's own config key: `probe_angles` (degrees; each probe position is measured at
+/// each angle, default 0).
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct WallKeys {
+pub struct WallKeys {
     #[serde(default)]
-    regions: Vec<WallRegion>,
-    #[serde(default)]
-    probe_angles: Vec<f64>,
-}
-
-/// The tube's geometry (as for the 3D fluid) and the wall's own keys: `regions` and
-/// `probe_angles` (degrees; each probe position is measured at each angle, default 0).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(try_from = "toml::Table")]
-pub struct MembraneConfig {
-    pub geometry: TubeGeometry,
-    pub regions: Vec<WallRegion>,
     pub probe_angles: Vec<f64>,
 }
 
-impl TryFrom<toml::Table> for MembraneConfig {
-    type Error = String;
-    fn try_from(table: toml::Table) -> Result<Self, String> {
-        let (geometry, own) = TubeGeometry::split(table, &["regions", "probe_angles"])?;
-        let keys = WallKeys::deserialize(own).map_err(|e| e.to_string().trim().to_string())?;
-        let length = geometry.line.length();
-        for r in &keys.regions {
-            if !(r.from <= r.to) || r.from < 0.0 || r.to > length + 1e-9 {
-                return Err(format!("region '{}' = [{}, {}] is not an interval within [0, {length}]", r.name, r.from, r.to));
-            }
-            if r.angle_from.is_some() != r.angle_to.is_some() {
-                return Err(format!("region '{}': give both angle_from and angle_to, or neither", r.name));
-            }
+impl WallKeys {
+    fn angles(&self) -> Vec<f64> {
+        if self.probe_angles.is_empty() {
+            vec![0.0]
+        } else {
+            self.probe_angles.clone()
         }
-        let probe_angles = if keys.probe_angles.is_empty() { vec![0.0] } else { keys.probe_angles };
-        Ok(MembraneConfig { geometry, regions: keys.regions, probe_angles })
     }
 }
 
-impl Default for MembraneConfig {
-    fn default() -> Self {
-        MembraneConfig { geometry: TubeGeometry::default(), regions: Vec::new(), probe_angles: vec![0.0] }
-    }
-}
+/// The mesh (resources/geometry/<name>.mesh, the file the fluid reads too, with the wall
+/// regions and outlet ports of the scene's geometry), probes and probe angles.
+pub type MembraneConfig = MeshConfig<WallKeys>;
 
 #[derive(Clone)]
 pub struct Vars {
@@ -138,7 +93,7 @@ pub struct MembraneFmuState {
 }
 
 pub struct MembraneFmu {
-    mesh: TubeMesh,
+    shared: Arc<SharedMesh>,
     wall: Membrane,
     inlet: Vec<usize>,
     /// Per probe: wall node and its outward radial unit vector.
@@ -184,7 +139,7 @@ impl MembraneFmu {
 
     fn snapshot(&self, k: u64) -> Result<(), ModelError> {
         let s = &self.wall.state;
-        let radial_displacement: Vec<f64> = (0..self.mesh.wall_nodes.len()).map(|i| (0..3).map(|d| s.y[3 * i + d] * radial(&self.mesh, i)[d]).sum()).collect();
+        let radial_displacement: Vec<f64> = (0..self.shared.mesh.wall_nodes.len()).map(|i| (0..3).map(|d| s.y[3 * i + d] * radial(&self.shared.mesh, i)[d]).sum()).collect();
         let fields = [
             Field { name: "displacement", components: 3, values: &s.y },
             Field { name: "velocity", components: 3, values: &s.u },
@@ -215,7 +170,7 @@ impl Model for MembraneFmu {
     fn documentation() -> &'static str {
         "<p>The wall of the coupled momentum method (seed, section 3.3.2): a linear elastic membrane on the wall triangles of the \
          tube (Figueroa et al. 2006: plane stress, transverse shear of the normal displacement with factor <code>shear_factor</code>, \
-         mass &rho;<sub>s</sub> h), in the wall mesh's node order (<code>resources/wall-mesh.vtu</code>).</p>\
+         mass &rho;<sub>s</sub> h), in the wall nodes' order of the mesh file it shares with the fluid (<code>resources/geometry/</code>).</p>\
          <p>Robin&ndash;Neumann coupling: the wall reports <code>wall.robin.compliance</code>, d(u&middot;n)/dp of each node over the last step \
          (its mass, damping, supports and the fluid's inertia; not the membrane stiffness), and <code>wall.robin.pressure</code>, the \
          <code>wall.pressure</code> it took. Given <code>wall.robin.inertia</code> &beta; &gt; 0 it loads itself at the end of the step with \
@@ -231,31 +186,37 @@ impl Model for MembraneFmu {
          per step length. Mass and springs are lumped to the nodes.</p>\
          <p>Note: the transverse shear (without rotation unknowns) is not invariant under rigid rotation, so the wall resists a \
          rotation of the heart; translations it follows freely.</p>\
-         <p>Config: the tube's geometry (as for fluid-3d), <code>regions</code> (name, from, to, optional angle_from, angle_to in degrees), \
+         <p>Config: <code>mesh</code>, the scene geometry's mesh file (shared with fluid-3d, with the geometry's wall <code>regions</code>: \
+         name, from, to, optional angle_from, angle_to in degrees), <code>probes</code> (arc lengths) and \
          <code>probe_angles</code> (degrees). The geometry's outlet <code>ports</code> are holes in the wall: their triangles are left out \
          and the nodes inside them are fixed. Outputs per probe (position k, angle j): <code>probe[n].displacement</code>, the radial \
          displacement of the nearest wall node, n = k &times; angles + j + 1.</p>"
     }
 
+    fn load_config(text: &str, dir: Option<&Path>) -> Result<MembraneConfig, String> {
+        MembraneConfig::load(text, dir)
+    }
+
     fn declare(t: &mut VariableTable, config: &MembraneConfig) -> Vars {
-        let mesh = config.geometry.mesh().expect("the geometry was checked when the config was read");
+        let mesh = &config.shared.mesh;
         let n = mesh.wall_nodes.len();
+        t.string_constant("mesh.hash", &config.shared.hash, "Hash of the mesh this FMU was packaged with (resources/geometry/); the master couples wall vectors only between FMUs of one mesh");
         let centre = mesh.slices[0].centre;
         let vector3 = |t: &mut VariableTable, name: &str, unit: &str, what: &str| t.input_vec(name, 3, unit, 0.0, what);
         let translation = vector3(t, "root.translation", "cm", "Heart motion: translation of the rotation centre");
         let rotation = vector3(t, "root.rotation", "rad", "Heart motion: rotation vector");
         let center = t.input_vec_starting("root.center", &centre, "cm", "Heart motion: current rotation centre c + T (start: the inlet centre)");
+        let angles = config.keys.angles();
         let probes = config
-            .geometry
             .probes
             .iter()
-            .flat_map(|&s| config.probe_angles.iter().map(move |&a| (s, a)))
+            .flat_map(|&s| angles.iter().map(move |&a| (s, a)))
             .enumerate()
             .map(|(k, (s, a))| t.output(&format!("probe[{}].displacement", k + 1), "cm", Feedthrough::None, &format!("Radial displacement at s = {s} cm, angle {a} degrees")))
             .collect();
         let d = MembraneParams::default();
-        let region = config
-            .regions
+        let regions = &config.shared.regions;
+        let region = regions
             .iter()
             .enumerate()
             .map(|(k, r)| {
@@ -289,8 +250,8 @@ impl Model for MembraneFmu {
             rho_s: t.parameter("rho_s", "g/cm3", d.rho_s, Range::POSITIVE, "Wall density"),
             shear_factor: t.parameter("shear_factor", "", d.shear_factor, Range::NON_NEGATIVE, "Transverse shear factor k (Figueroa et al. 2006: 5/6; 0: a pure membrane)"),
             viscous_time: t.parameter("viscous_time", "s", 0.0, Range::NON_NEGATIVE, "Kelvin-Voigt viscosity over modulus (0: elastic)"),
-            region_displacement: (0..config.regions.len())
-                .map(|k| t.output(&format!("region[{}].displacement", k + 1), "cm", Feedthrough::None, &format!("Mean radial displacement of region '{}'", config.regions[k].name)))
+            region_displacement: (0..regions.len())
+                .map(|k| t.output(&format!("region[{}].displacement", k + 1), "cm", Feedthrough::None, &format!("Mean radial displacement of region '{}'", regions[k].name)))
                 .collect(),
             region,
             inlet_ring: [
@@ -309,49 +270,40 @@ impl Model for MembraneFmu {
     }
 
     fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
-        let c = &v.config;
-        let mesh = c.geometry.mesh().map_err(ModelError::Numerical)?;
+        let shared = v.config.shared.clone();
+        let (mesh, regions) = (&shared.mesh, &shared.regions);
         let params = MembraneParams { e: io.get(v.e), nu: io.get(v.nu), rho_s: io.get(v.rho_s), shear_factor: io.get(v.shear_factor), viscous_time: io.get(v.viscous_time) };
         if params.nu >= 0.5 {
             return Err(ModelError::Parameter { name: "nu".into(), value: params.nu.to_string(), expected: "must be below 0.5 (plane stress)".into() });
         }
         let h = io.get(v.h);
         // Outlet ports are holes in the wall: their triangles go, their inner nodes are fixed.
-        let ports = c.geometry.port_layout(&mesh);
-        let triangles: Vec<[usize; 3]> = mesh.wall_surface().into_iter().zip(&ports.in_port).filter(|(_, &p)| !p).map(|(t, _)| t).collect();
-        // Each triangle takes the last region holding its centroid; each region's mean radial
-        // displacement weighs its triangles' nodes by a third of the area.
-        let mut region_nodes: Vec<Vec<(usize, f64)>> = vec![Vec::new(); c.regions.len()];
-        let patches: Vec<Patch> = triangles
-            .iter()
-            .map(|t| {
-                let s = t.iter().map(|&i| mesh.wall_coordinates[i].0).sum::<f64>() / 3.0;
-                let (cs, sn) = t.iter().fold((0.0, 0.0), |(c, s), &i| (c + mesh.wall_coordinates[i].1.cos(), s + mesh.wall_coordinates[i].1.sin()));
-                let angle = sn.atan2(cs).rem_euclid(2.0 * PI).to_degrees();
-                let mut patch = Patch { h, ..Patch::default() };
-                let mut owner = None;
-                for (k, (region, p)) in c.regions.iter().zip(&v.region).enumerate() {
-                    if region.holds(s, angle) {
-                        let thickness = io.get(p[3]);
-                        patch = Patch { k_s: io.get(p[0]), c_s: io.get(p[1]), p0: io.get(p[2]), h: if thickness > 0.0 { thickness } else { h } };
-                        owner = Some(k);
-                    }
-                }
-                if let Some(k) = owner {
+        let ports = shared.port_layout();
+        let owner = shared.region_of_triangles();
+        let (mut triangles, mut patches) = (Vec::new(), Vec::new());
+        // Each region's mean radial displacement weighs its triangles' nodes by a third of
+        // the area.
+        let mut region_nodes: Vec<Vec<(usize, f64)>> = vec![Vec::new(); regions.len()];
+        for (k, t) in mesh.wall_surface().into_iter().enumerate().filter(|(k, _)| !ports.in_port[*k]) {
+            let patch = match owner[k] {
+                Some(r) => {
+                    let p = v.region[r];
                     let area = crate::membrane::triangle_area(t.map(|i| mesh.nodes[mesh.wall_nodes[i]]));
-                    region_nodes[k].extend(t.iter().map(|&i| (i, area / 3.0)));
+                    region_nodes[r].extend(t.iter().map(|&i| (i, area / 3.0)));
+                    let thickness = io.get(p[3]);
+                    Patch { k_s: io.get(p[0]), c_s: io.get(p[1]), p0: io.get(p[2]), h: if thickness > 0.0 { thickness } else { h } }
                 }
-                patch
-            })
-            .collect();
-        for (k, nodes) in region_nodes.iter_mut().enumerate() {
+                None => Patch { h, ..Patch::default() },
+            };
+            triangles.push(t);
+            patches.push(patch);
+        }
+        for nodes in &mut region_nodes {
+            // Not empty: the mesh file's regions hold at least one triangle each.
             let total: f64 = nodes.iter().map(|n| n.1).sum();
-            if total == 0.0 {
-                return Err(ModelError::Parameter { name: format!("regions[{}]", k + 1), value: c.regions[k].name.clone(), expected: "a region that holds at least one wall triangle (later regions take precedence)".into() });
-            }
             nodes.iter_mut().for_each(|n| n.1 /= total);
         }
-        let region_nodes: Vec<Vec<(usize, Point)>> = region_nodes.into_iter().map(|nodes| nodes.into_iter().map(|(i, w)| (i, radial(&mesh, i).map(|r| w * r))).collect()).collect();
+        let region_nodes: Vec<Vec<(usize, Point)>> = region_nodes.into_iter().map(|nodes| nodes.into_iter().map(|(i, w)| (i, radial(mesh, i).map(|r| w * r))).collect()).collect();
         let (inlet, outlet) = mesh.end_rings();
         let (mut edges, mut clamped) = (Vec::new(), Vec::new());
         clamped.extend(ports.interior_nodes());
@@ -367,15 +319,16 @@ impl Model for MembraneFmu {
         }
         let wall = Membrane::new(params, mesh.wall_points(), triangles, &patches, &edges, &clamped).map_err(ModelError::Numerical)?;
         let around = mesh.spec.around;
-        let probes = c
-            .geometry
+        let angles = v.config.keys.angles();
+        let probes = v
+            .config
             .probes
             .iter()
-            .flat_map(|&s| c.probe_angles.iter().map(move |&a| (s, a)))
+            .flat_map(|&s| angles.iter().map(move |&a| (s, a)))
             .map(|(s, a)| {
                 let j = ((a.to_radians().rem_euclid(2.0 * PI)) / (2.0 * PI) * around as f64).round() as usize % around;
                 let i = mesh.nearest_slice(s) * around + j;
-                (i, radial(&mesh, i))
+                (i, radial(mesh, i))
             })
             .collect();
         let n = 3 * mesh.wall_nodes.len();
@@ -392,7 +345,7 @@ impl Model for MembraneFmu {
             robin_pressure: vec![0.0; n / 3],
             compliance: vec![0.0; n / 3],
             inertia: vec![0.0; n / 3],
-            mesh,
+            shared,
         };
         if fmu.snapshots.on() {
             fmu.snapshot(0)?;
@@ -470,7 +423,8 @@ impl Model for MembraneFmu {
         self.compliance.clone_from(&s.compliance);
     }
 
+    /// The mesh file, under the path the config names.
     fn generated_resources(config: &MembraneConfig) -> Result<fmi::ResourceFiles, String> {
-        Ok(vec![("wall-mesh.vtu".into(), vtu::wall_mesh(&config.geometry.mesh()?).into_bytes())])
+        Ok(config.resources())
     }
 }

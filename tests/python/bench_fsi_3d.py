@@ -8,7 +8,7 @@ import tempfile
 
 from run_output import run_scene, scene_with_mesh, tube_nodes
 
-# (around, rings, along) of both components' tube.
+# (around, rings, along) of the scene's tube geometry.
 MESHES = {"coarse": (12, 3, 20), "medium (the scene's)": (16, 4, 40), "fine": (20, 5, 50)}
 SCHEMES = {
     "serial, IQN-ILS": [],

@@ -39,11 +39,12 @@ def tube_nodes(mesh):
 
 
 def scene_with_mesh(folder, scene, label, mesh):
-    """scenes/`scene` with the (around, rings, along) of both 3D configs replaced, written into
+    """scenes/`scene` with the (around, rings, along) of its geometry replaced, written into
     `folder` under its own file name (so that it is packaged apart)."""
-    around, rings, along = mesh
     text = (ROOT / "scenes" / scene).read_text()
-    text = re.sub(r"around = \d+, rings = \d+, along = \d+", f"around = {around}, rings = {rings}, along = {along}", text)
+    for key, value in zip(["around", "rings", "along"], mesh):
+        text, count = re.subn(rf"^{key} = \d+$", f"{key} = {value}", text, flags=re.M)
+        assert count == 1, f"scenes/{scene}: {count} lines '{key} = <n>' (one [geometry.*] table expected)"
     path = Path(folder) / f"{Path(scene).stem}-{label.split()[0]}.toml"
     path.write_text(text)
     return path

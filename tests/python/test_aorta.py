@@ -17,7 +17,7 @@ from conftest import ROOT
 from run_output import read_series, scene_with_mesh
 
 
-# The CI mesh: (around, rings, along) of both 3D components.
+# The CI mesh: (around, rings, along) of the scenes' geometry.
 CI_MESH = (12, 3, 48)
 
 

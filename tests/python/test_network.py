@@ -112,9 +112,7 @@ def test_a_pulse_crosses_the_3d_1d_interface_and_reflects_by_five_percent(tmp_pa
     half = run_scene(ROOT / "scenes/tube-3d-1d.toml", tmp_path / "half", stop, check=True)
     assert half["status"] == "ok", half
     probes = "[0.0, 1.25, 2.5, 3.75, 5.0, 7.5]"
-    whole_3d = [
-        f"components.{c}.config.{k}={v}" for c in ("fluid", "wall") for k, v in (("length", "10.0"), ("along", "80"), ("probes", probes))
-    ] + ['components.wall.parameters={ h = 0.1, E = 3e6, nu = 0.3, rho_s = 1.2, "outlet_ring.c_s" = 1e3 }', 'output.variables=["fluid.probe[2].pressure", "fluid.probe[6].pressure"]']
+    whole_3d = ["geometry.tube.length=10.0", "geometry.tube.along=80"] + [f"components.{c}.config.probes={probes}" for c in ("fluid", "wall")] + ['components.wall.parameters={ h = 0.1, E = 3e6, nu = 0.3, rho_s = 1.2, "outlet_ring.c_s" = 1e3 }', 'output.variables=["fluid.probe[2].pressure", "fluid.probe[6].pressure"]']
     assert run_scene(ROOT / "scenes/tube-3d.toml", tmp_path / "whole3d", stop, sets=whole_3d, check=True)["status"] == "ok"
     assert run_scene(ROOT / "scenes/tube-1d-network.toml", tmp_path / "whole1d", stop, check=True)["status"] == "ok"
     r_3d, incident = reflection(tmp_path / "half", tmp_path / "whole3d", "fluid.probe[2].pressure", "fluid.probe[2].pressure")

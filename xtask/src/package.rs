@@ -1,5 +1,6 @@
 //! Packaging: release cdylib + generated modelDescription + resources + documentation → .fmu.
 
+use std::collections::HashMap;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -7,6 +8,8 @@ use std::process::Command;
 
 use anyhow::{anyhow, Context, Result};
 use fmi::describe::Component;
+use mesh::geometry::TubeGeometry;
+use mesh::shared::SharedMesh;
 use zip::write::SimpleFileOptions;
 
 use crate::{root, run, target_dir};
@@ -55,32 +58,25 @@ pub fn package_components() -> Result<Vec<PathBuf>> {
 }
 
 /// Package the components a scene configures into target/fmu/scenes/<scene>/<component>.fmu,
-/// after applying the `--set` overrides that touch a config.
+/// after applying the `--set` overrides that touch a config or a geometry.
+///
+/// A config that names a scene geometry (`geometry = "<name>"`, a `[geometry.<name>]` table of
+/// the scene) is packaged with that geometry's mesh, made here once for every component that
+/// names it: written to target/fmu/scenes/<scene>/geometry/<name>.mesh, shipped in each FMU's
+/// resources under that path, and named in its config as `mesh = "geometry/<name>.mesh"`
+/// (with the geometry's table in place of its name).
 pub fn package_scene(scene: &Path, overrides: &[String]) -> Result<Vec<PathBuf>> {
     let text = fs::read_to_string(scene).with_context(|| format!("reading {}", scene.display()))?;
     let mut doc: toml::Table = toml::from_str(&text).with_context(|| format!("{} is not valid TOML (`master check` says where)", scene.display()))?;
     for o in overrides {
-        let Some((key, value)) = o.split_once('=') else { continue };
-        let parts: Vec<&str> = key.trim().split('.').collect();
-        if parts.len() < 4 || parts[0] != "components" || parts[2] != "config" {
-            continue;
-        }
-        let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {}", value.trim()))
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| toml::Value::String(value.trim().to_string()));
-        let mut table = doc.get_mut("components").and_then(|c| c.get_mut(parts[1])).and_then(|c| c.get_mut("config")).and_then(|c| c.as_table_mut());
-        for p in &parts[3..parts.len() - 1] {
-            table = table.and_then(|t| t.get_mut(*p)).and_then(|t| t.as_table_mut());
-        }
-        if let Some(t) = table {
-            t.insert(parts[parts.len() - 1].to_string(), value);
-        }
+        apply_override(&mut doc, o);
     }
     let stem = scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let scene_dir = scene.parent().unwrap_or(Path::new("."));
     let dir = target_dir().join("fmu/scenes").join(&stem);
     let components = all_components();
+    let geometries = doc.get("geometry").and_then(|g| g.as_table()).cloned().unwrap_or_default();
+    let mut meshes: HashMap<String, String> = HashMap::new();
     let mut written = Vec::new();
     let Some(table) = doc.get("components").and_then(|c| c.as_table()) else { return Ok(written) };
     for (name, spec) in table {
@@ -89,11 +85,73 @@ pub fn package_scene(scene: &Path, overrides: &[String]) -> Result<Vec<PathBuf>>
         let c = components.iter().find(|c| c.name == fmu).ok_or_else(|| {
             anyhow!("{}: component '{name}': no project component '{fmu}' (components: {})", scene.display(), components.iter().map(|c| c.name).collect::<Vec<_>>().join(", "))
         })?;
-        let config_text = toml::to_string(config.as_table().ok_or_else(|| anyhow!("{}: components.{name}.config must be a table", scene.display()))?)?;
+        let mut config = config.as_table().cloned().ok_or_else(|| anyhow!("{}: components.{name}.config must be a table", scene.display()))?;
+        // Files a config names are below the scene's folder; a generated mesh is below the
+        // scene's package folder.
+        let mut files = scene_dir.to_path_buf();
+        if let Some(geometry) = config.get("geometry").cloned() {
+            let geometry = geometry.as_str().ok_or_else(|| anyhow!("{}: components.{name}.config.geometry must name a [geometry.<name>] table of the scene", scene.display()))?;
+            let file = match meshes.get(geometry) {
+                Some(file) => file.clone(),
+                None => {
+                    let file = write_mesh(&geometries, geometry, &dir).with_context(|| format!("{}: components.{name}.config", scene.display()))?;
+                    meshes.insert(geometry.to_string(), file.clone());
+                    file
+                }
+            };
+            // The geometry's table stays in the config, named, beside the mesh made from it:
+            // the master compares it with the scene's to tell a stale package (`packaged_form`
+            // in master/src/bind.rs).
+            let mut table = geometries.get(geometry).and_then(|g| g.as_table()).cloned().unwrap_or_default();
+            table.insert("name".into(), toml::Value::String(geometry.to_string()));
+            config.insert("geometry".into(), toml::Value::Table(table));
+            config.insert("mesh".into(), toml::Value::String(file));
+            files = dir.clone();
+        }
         fs::create_dir_all(&dir)?;
-        written.push(package(c, &config_text, Some(scene_dir), &dir.join(format!("{name}.fmu"))).with_context(|| format!("{}: component '{name}'", scene.display()))?);
+        written.push(package(c, &toml::to_string(&config)?, Some(&files), &dir.join(format!("{name}.fmu"))).with_context(|| format!("{}: component '{name}'", scene.display()))?);
     }
     Ok(written)
+}
+
+/// An override `components.<c>.config.<key...>=v` or `geometry.<g>.<key...>=v` set in `doc`
+/// (others are the master's).
+fn apply_override(doc: &mut toml::Table, o: &str) {
+    let Some((key, value)) = o.split_once('=') else { return };
+    let parts: Vec<&str> = key.trim().split('.').collect();
+    let packaged = (parts.len() >= 4 && parts[0] == "components" && parts[2] == "config") || (parts.len() >= 3 && parts[0] == "geometry");
+    if !packaged {
+        return;
+    }
+    let value: toml::Value =
+        toml::from_str::<toml::Table>(&format!("v = {}", value.trim())).ok().and_then(|mut t| t.remove("v")).unwrap_or_else(|| toml::Value::String(value.trim().to_string()));
+    let mut table = Some(doc);
+    for p in &parts[..parts.len() - 1] {
+        table = table.and_then(|t| t.get_mut(*p)).and_then(|t| t.as_table_mut());
+    }
+    if let Some(t) = table {
+        t.insert(parts[parts.len() - 1].to_string(), value);
+    }
+}
+
+/// Mesh the scene's `[geometry.<name>]` into `dir`/geometry/<name>.mesh (left as it is when it
+/// holds these bytes already); the file's path below `dir`.
+fn write_mesh(geometries: &toml::Table, name: &str, dir: &Path) -> Result<String> {
+    let table = geometries.get(name).and_then(|g| g.as_table()).ok_or_else(|| {
+        let known: Vec<&str> = geometries.keys().map(|k| k.as_str()).collect();
+        anyhow!("geometry = '{name}': the scene has no [geometry.{name}] (its geometries: {})", if known.is_empty() { "none".to_string() } else { known.join(", ") })
+    })?;
+    let source = toml::to_string(table)?;
+    let geometry: TubeGeometry = toml::from_str(&source).map_err(|e| anyhow!("[geometry.{name}]: {}", e.to_string().trim()))?;
+    let shared = SharedMesh::build(name, &source, &geometry).map_err(|e| anyhow!("[geometry.{name}]: {e}"))?;
+    let file = format!("geometry/{name}.mesh");
+    let path = dir.join(&file);
+    let bytes = shared.to_bytes();
+    if fs::read(&path).ok().as_deref() != Some(&bytes[..]) {
+        fs::create_dir_all(path.parent().expect("has a parent"))?;
+        fs::write(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(file)
 }
 
 /// Write one `.fmu` of component `c` packaged with the config text `config`, whose files are

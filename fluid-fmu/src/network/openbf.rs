@@ -7,6 +7,9 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+/// A relative path that stays below its folder, as a packaged FMU's resources must be.
+pub use mesh::shared::is_below;
+
 use super::spec::{Blood, NetworkSpec, Terminal, Thickness, VesselSpec, Waveform};
 
 // SI to cgs.
@@ -180,12 +183,6 @@ pub fn inlet_path(network: &Path, inlet: &str) -> Result<PathBuf, String> {
         return Err(format!("'{inlet}' must be a path below the network file's folder"));
     }
     Ok(network.parent().unwrap_or(Path::new("")).join(rel))
-}
-
-/// A relative path that stays below its folder (no root, no `..`), as a packaged FMU's
-/// resources must be.
-pub fn is_below(path: &Path) -> bool {
-    !path.is_absolute() && path.components().all(|c| matches!(c, std::path::Component::Normal(_) | std::path::Component::CurDir))
 }
 
 /// A network file as read from disk: the spec, and the two files' texts for packaging.
