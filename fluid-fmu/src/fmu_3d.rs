@@ -185,7 +185,7 @@ impl Fluid3dFmu {
             Field { name: "wall_force", components: 3, values: &force },
         ];
         self.snapshots
-            .write("fluid-3d", k, &self.shared.mesh.nodes, Cells::Tetrahedra(&self.shared.mesh.tets), &fields)
+            .write("fluid-3d", k, &self.shared.mesh.nodes, Cells::Tetrahedra(&self.shared.mesh.tets), &fields, &[])
             .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot write the snapshot: {e}") })
     }
 }
@@ -239,7 +239,7 @@ impl Model for Fluid3dFmu {
         let mesh = &config.shared.mesh;
         let n = mesh.wall_nodes.len();
         let probes = config.probes.len();
-        t.string_constant("mesh.hash", &config.shared.hash, "Hash of the mesh this FMU was packaged with (resources/geometry/); the master couples wall vectors only between FMUs of one mesh");
+        t.string_constant(mesh::shared::HASH_VARIABLE, &config.shared.hash, mesh::shared::HASH_DESCRIPTION);
         let wall_velocity = t.input_vec("wall.velocity", 3 * n, "cm/s", 0.0, "Wall velocity, x y z per wall node");
         let inlet = match config.keys.inlet {
             InletKind::Flow => InletVars::Flow {

@@ -150,7 +150,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
                 return Err(err(
                     &config.span(),
                     format!(
-                        "component '{}': {} was packaged with another config; run `cargo xtask run {}` to package it for this scene",
+                        "component '{}': {} was packaged with another config (or another version of the geometry it names); run `cargo xtask run {}` to package it for this scene",
                         name.get_ref(),
                         source.display(),
                         loaded.origin.display()
@@ -284,7 +284,8 @@ fn mesh_hash(md: &ModelDescription) -> Option<&str> {
 /// What forbids a vector connection between two FMUs that both carry a mesh: different
 /// meshes. A vector on a mesh (a wall force per node, say) means something only on the mesh
 /// it was made on, even when another mesh has as many nodes; scalars (a flow, a pressure)
-/// may join FMUs of any meshes.
+/// may join FMUs of any meshes. (So may a single element of a vector, which is not told apart
+/// from a scalar here.)
 fn mesh_problem(from: &Port, to: &Port, meshes: &[Option<&str>], components: &[BoundComponent]) -> Option<String> {
     match (meshes[from.component], meshes[to.component]) {
         (Some(a), Some(b)) if a != b && from.vrs.len() > 1 => Some(format!(

@@ -383,6 +383,11 @@ fn load_with_origin(path: &Path, overrides: &[String], origin: &Path) -> Result<
         let line = text[..config.span().start.min(text.len())].matches('\n').count() + 1;
         return Err(SceneError { file: path.to_path_buf(), line: Some(line), message });
     }
+    // A geometry that no config names is most likely a misspelt one (in the scene or a --set).
+    let named: Vec<&str> = scene.components.values().filter_map(|c| c.config.as_ref()?.get_ref().get("geometry")?.as_str()).collect();
+    if let Some(unused) = scene.geometry.keys().find(|g| !named.contains(&g.as_str())) {
+        return Err(SceneError { file: path.to_path_buf(), line: None, message: format!("[geometry.{unused}] is named by no component's config (they name: {})", if named.is_empty() { "none".to_string() } else { named.join(", ") }) });
+    }
     let name = scene
         .scene
         .name
@@ -453,6 +458,8 @@ fmu = "rcr"
         let e = parse(&format!("{MINIMAL}{}{geometry}", config.replace("\"tube\"", "\"tubee\""))).unwrap_err();
         assert_eq!(e.line, Some(8), "{e}");
         assert!(e.message.contains("geometry = \"tubee\" has no [geometry.tubee] table (the scene's geometries: tube)"), "{e}");
+        let e = parse(&format!("{MINIMAL}{config}{geometry}{}", geometry.replace("tube", "spare"))).unwrap_err();
+        assert!(e.message.contains("[geometry.spare] is named by no component's config (they name: tube)"), "{e}");
         let e = parse(&format!("{MINIMAL}{}", config.replace("\"tube\"", "1"))).unwrap_err();
         assert!(e.message.contains("geometry must name a [geometry.<name>] table of the scene (its geometries: none)"), "{e}");
     }

@@ -100,6 +100,9 @@ fn a_wall_vector_between_fmus_of_different_meshes_is_refused() {
     let dir = scratch("check-mesh");
     let scenes = fmu_dir().join("scenes");
     let text = std::fs::read_to_string(root().join("scenes/tube-3d.toml")).unwrap();
+    // FMUs given by path name no geometry of the scene: its table goes too.
+    let start = text.find("\n[geometry.tube]\n").unwrap() + 1;
+    let text = format!("{}{}", &text[..start], &text[start + text[start..].find("\n\n").unwrap() + 2..]);
     let with = |fluid: &str, wall: &str| {
         let text = text
             .replace("fmu = \"fluid-3d\"\nconfig = { geometry = \"tube\", probes = [0.0, 1.25, 2.5, 3.75, 5.0], inlet = \"pressure\" }", &format!("path = \"{}\"", scenes.join(fluid).display()))

@@ -21,6 +21,13 @@ use crate::tube::TubeMesh;
 /// The header's first word and the layout's version: change the version with the layout.
 const MAGIC: &str = "fsi-mesh 1";
 
+/// The String constant under which a component publishes its mesh's hash, and what it says.
+pub const HASH_VARIABLE: &str = "mesh.hash";
+pub const HASH_DESCRIPTION: &str = "Hash of the mesh this FMU was packaged with (resources/geometry/); the master couples vectors on it only between FMUs of one mesh";
+
+/// Keys of a scene's geometry table: in a component's config they are a mistake to explain.
+const GEOMETRY_KEYS: [&str; 11] = ["radius", "length", "bend_radius", "centreline", "spline", "around", "rings", "along", "wall_layer", "ports", "regions"];
+
 /// A named set of wall triangles (indices into `mesh.wall`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NamedFaces {
@@ -97,6 +104,7 @@ impl SharedMesh {
             return Err(format!("region '{}' holds no wall triangle (later regions take precedence, ports are not wall)", r.name));
         }
         let mut shared = SharedMesh { name: name.to_string(), source: source.to_string(), mesh, ports, regions, hash: String::new() };
+        shared.check()?;
         shared.hash = format!("{:016x}", fnv1a(&shared.body()));
         Ok(shared)
     }
@@ -143,20 +151,52 @@ impl SharedMesh {
         SharedMesh::from_bytes(&bytes, &path.display().to_string())
     }
 
-    /// Every index in range, so that components may index freely.
+    /// Every index in range and the swept tube's numbering (which probes, sections and rings
+    /// rely on), so that components may index freely: a file written by hand, or by another
+    /// layout under this version, is an error here rather than a panic in a component.
     fn check(&self) -> Result<(), String> {
-        let m = &self.mesh;
-        let n = m.nodes.len();
-        let per_slice = 1 + m.spec.rings * m.spec.around;
-        if m.slices.len() != m.spec.along + 1 || n != per_slice * m.slices.len() || m.wall_nodes.len() != m.spec.around * m.slices.len() || m.wall_coordinates.len() != m.wall_nodes.len() {
-            return Err(format!("the mesh's counts disagree with its tube ({} nodes, {} slices, {} wall nodes for {:?})", n, m.slices.len(), m.wall_nodes.len(), m.spec));
+        let (m, s) = (&self.mesh, &self.mesh.spec);
+        if s.around < 3 || s.rings < 1 || s.along < 1 {
+            return Err(format!("its tube has around = {}, rings = {}, along = {} (at least 3, 1 and 1)", s.around, s.rings, s.along));
         }
-        let faces = m.tets.iter().flatten().chain(m.inlet.iter().flatten()).chain(m.outlet.iter().flatten()).chain(m.wall.iter().flatten()).chain(&m.wall_nodes);
-        if let Some(i) = faces.copied().find(|&i| i >= n) {
+        let per_slice = s.rings.checked_mul(s.around).and_then(|r| r.checked_add(1));
+        let count = per_slice.and_then(|p| p.checked_mul(s.along + 1));
+        if count != Some(m.nodes.len()) || m.slices.len() != s.along + 1 || Some(m.wall_nodes.len()) != s.around.checked_mul(s.along + 1) || m.wall_coordinates.len() != m.wall_nodes.len() {
+            return Err(format!("the mesh's counts disagree with its tube ({} nodes, {} slices, {} wall nodes for {:?})", m.nodes.len(), m.slices.len(), m.wall_nodes.len(), s));
+        }
+        let (n, per_slice) = (m.nodes.len(), per_slice.expect("checked"));
+        if let Some(i) = m.tets.iter().flatten().chain(m.inlet.iter().flatten()).chain(m.outlet.iter().flatten()).chain(m.wall.iter().flatten()).copied().find(|&i| i >= n) {
             return Err(format!("node {i} is referred to, but the mesh has {n} nodes"));
         }
-        if let Some(p) = self.ports.iter().chain(&self.regions).find(|p| p.triangles.iter().any(|&t| t >= m.wall.len())) {
-            return Err(format!("'{}' names a wall triangle beyond the {} there are", p.name, m.wall.len()));
+        for (j, &i) in m.wall_nodes.iter().enumerate() {
+            let swept = (j / s.around) * per_slice + 1 + (s.rings - 1) * s.around + j % s.around;
+            if i != swept {
+                return Err(format!("wall node {j} is node {i}, not node {swept} of the swept tube's numbering"));
+            }
+        }
+        let mut on_wall = vec![false; n];
+        m.wall_nodes.iter().for_each(|&i| on_wall[i] = true);
+        if let Some(t) = m.wall.iter().position(|t| t.iter().any(|&i| !on_wall[i])) {
+            return Err(format!("wall triangle {t} has a node that is not a wall node"));
+        }
+        if m.inlet.iter().flatten().any(|&i| i >= per_slice) || m.outlet.iter().flatten().any(|&i| i < s.along * per_slice) {
+            return Err("the inlet and outlet triangles are not on the first and last sections".into());
+        }
+        let mut owner = vec![None; m.wall.len()];
+        for (k, faces) in self.ports.iter().chain(&self.regions).enumerate() {
+            if faces.triangles.is_empty() {
+                return Err(format!("'{}' holds no wall triangle", faces.name));
+            }
+            for &t in &faces.triangles {
+                match owner.get(t) {
+                    None => return Err(format!("'{}' names wall triangle {t}, beyond the {} there are", faces.name, m.wall.len())),
+                    Some(Some(other)) => {
+                        let other = self.ports.iter().chain(&self.regions).nth(*other).map_or("", |f| f.name.as_str());
+                        return Err(format!("wall triangle {t} is in '{}' and in '{other}': ports and regions may not overlap (move or shrink the ports)", faces.name));
+                    }
+                    _ => owner[t] = Some(k),
+                }
+            }
         }
         Ok(())
     }
@@ -229,7 +269,7 @@ impl<K: serde::de::DeserializeOwned + Default> MeshConfig<K> {
     pub fn load(text: &str, dir: Option<&Path>) -> Result<MeshConfig<K>, String> {
         let mut table: toml::Table = toml::from_str(text).map_err(|e| format!("config.toml: {}", e.to_string().trim()))?;
         let (file, probes) = take_mesh_keys(&mut table).map_err(|e| format!("config.toml: {e}"))?;
-        let keys = K::deserialize(table).map_err(|e| format!("config.toml: {} (or mesh, probes)", e.to_string().trim()))?;
+        let keys = K::deserialize(table).map_err(|e| format!("config.toml: {} (or geometry, mesh, probes)", e.to_string().trim()))?;
         let shared = load(file.as_deref(), dir)?;
         shared.check_probes(&probes)?;
         Ok(MeshConfig { shared, file, probes, keys })
@@ -246,6 +286,9 @@ impl<K: serde::de::DeserializeOwned + Default> MeshConfig<K> {
 }
 
 fn take_mesh_keys(table: &mut toml::Table) -> Result<(Option<String>, Vec<f64>), String> {
+    if let Some(key) = GEOMETRY_KEYS.iter().find(|k| table.contains_key(**k)) {
+        return Err(format!("{key} is a key of the scene's [geometry.<name>] table, which the config names (geometry = \"<name>\"; --set geometry.<name>.{key}=...)"));
+    }
     // What the scene's geometry was when the mesh was made, kept by packaging for the
     // master's check that a package is current; the mesh file is what counts.
     match table.remove("geometry") {
@@ -280,7 +323,9 @@ impl<'de, K: serde::de::DeserializeOwned + Default> Deserialize<'de> for MeshCon
             return Err(serde::de::Error::custom("a config that names a mesh file is read with its resource folder (MeshConfig::load)"));
         }
         let keys = K::deserialize(table).map_err(serde::de::Error::custom)?;
-        Ok(MeshConfig { probes, keys, ..MeshConfig::default() })
+        let config = MeshConfig { probes, keys, ..MeshConfig::default() };
+        config.shared.check_probes(&config.probes).map_err(serde::de::Error::custom)?;
+        Ok(config)
     }
 }
 
@@ -324,6 +369,17 @@ mod tests {
         broken.mesh.tets[0][0] = broken.mesh.nodes.len();
         let e = SharedMesh::from_bytes(&broken.to_bytes(), "hand.mesh").unwrap_err();
         assert!(e.contains("hand.mesh: node") && e.contains("is referred to"), "{e}");
+        let mut renumbered = shared.clone();
+        renumbered.mesh.wall_nodes.swap(0, 1);
+        let e = SharedMesh::from_bytes(&renumbered.to_bytes(), "hand.mesh").unwrap_err();
+        assert!(e.contains("wall node 0 is node 14, not node 13 of the swept tube's numbering"), "{e}");
+        let mut overlapping = shared.clone();
+        overlapping.regions.push(NamedFaces { name: "back".into(), triangles: vec![shared.ports[0].triangles[0]] });
+        let e = SharedMesh::from_bytes(&overlapping.to_bytes(), "hand.mesh").unwrap_err();
+        assert!(e.contains("is in 'back' and in 'branch': ports and regions may not overlap"), "{e}");
+        // A geometry key in a component's config says where it belongs now.
+        let e = MeshConfig::<()>::load("around = 24", None).unwrap_err();
+        assert!(e.contains("around is a key of the scene's [geometry.<name>] table"), "{e}");
     }
 
     #[test]

@@ -127,9 +127,9 @@ impl Snapshots {
     /// is listed at j·interval: it was taken at the end of the first step that reached that
     /// time. The series is replaced by a rename, so a kill never leaves half of one. The error
     /// names the file that could not be written.
-    pub fn write(&self, stem: &str, k: u64, nodes: &[Point], cells: Cells, point_data: &[Field]) -> Result<(), (PathBuf, std::io::Error)> {
+    pub fn write(&self, stem: &str, k: u64, nodes: &[Point], cells: Cells, point_data: &[Field], cell_data: &[Field]) -> Result<(), (PathBuf, std::io::Error)> {
         let path = self.path(stem, k);
-        write(&path, nodes, cells, point_data, &[]).map_err(|e| (path.clone(), e))?;
+        write(&path, nodes, cells, point_data, cell_data).map_err(|e| (path.clone(), e))?;
         let series = path.with_file_name(format!("{stem}.pvd"));
         let partial = path.with_file_name(format!("{stem}.pvd.partial"));
         std::fs::write(&partial, self.series(stem, k))
@@ -160,12 +160,12 @@ mod tests {
         let nodes = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
         let values = [1.0, 2.0, 3.0];
         let field = [Field { name: "p", components: 1, values: &values }];
-        snapshots.write("wall", 0, &nodes, Cells::Triangles(&[[0, 1, 2]]), &field).unwrap();
+        snapshots.write("wall", 0, &nodes, Cells::Triangles(&[[0, 1, 2]]), &field, &[]).unwrap();
         // Steps of 0.1: snapshot 1 falls due at t = 0.3 and snapshot 2 at 0.5, once each.
         let due: Vec<Option<u64>> = [0.1, 0.2, 0.3, 0.4, 0.5].iter().map(|&t| snapshots.due(t)).collect();
         assert_eq!(due, [None, None, Some(1), None, Some(2)]);
         for k in [1, 2] {
-            snapshots.write("wall", k, &nodes, Cells::Triangles(&[[0, 1, 2]]), &field).unwrap();
+            snapshots.write("wall", k, &nodes, Cells::Triangles(&[[0, 1, 2]]), &field, &[]).unwrap();
         }
         let series = std::fs::read_to_string(dir.join("wall.pvd")).unwrap();
         let listed: Vec<&str> = series.lines().filter(|l| l.starts_with("<DataSet")).collect();

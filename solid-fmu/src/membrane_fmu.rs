@@ -94,6 +94,9 @@ pub struct MembraneFmuState {
 
 pub struct MembraneFmu {
     shared: Arc<SharedMesh>,
+    /// Per wall triangle of the membrane, its region, 1-based (0: none): the snapshots' cell
+    /// field `region`, by which `tests/python/wall_distance.py` measures region by region.
+    triangle_regions: Vec<f64>,
     wall: Membrane,
     inlet: Vec<usize>,
     /// Per probe: wall node and its outward radial unit vector.
@@ -146,7 +149,7 @@ impl MembraneFmu {
             Field { name: "radial_displacement", components: 1, values: &radial_displacement },
         ];
         self.snapshots
-            .write("wall", k, self.wall.nodes(), Cells::Triangles(self.wall.triangles()), &fields)
+            .write("wall", k, self.wall.nodes(), Cells::Triangles(self.wall.triangles()), &fields, &[Field { name: "region", components: 1, values: &self.triangle_regions }])
             .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot write the snapshot: {e}") })
     }
 }
@@ -200,7 +203,7 @@ impl Model for MembraneFmu {
     fn declare(t: &mut VariableTable, config: &MembraneConfig) -> Vars {
         let mesh = &config.shared.mesh;
         let n = mesh.wall_nodes.len();
-        t.string_constant("mesh.hash", &config.shared.hash, "Hash of the mesh this FMU was packaged with (resources/geometry/); the master couples wall vectors only between FMUs of one mesh");
+        t.string_constant(mesh::shared::HASH_VARIABLE, &config.shared.hash, mesh::shared::HASH_DESCRIPTION);
         let centre = mesh.slices[0].centre;
         let vector3 = |t: &mut VariableTable, name: &str, unit: &str, what: &str| t.input_vec(name, 3, unit, 0.0, what);
         let translation = vector3(t, "root.translation", "cm", "Heart motion: translation of the rotation centre");
@@ -280,7 +283,8 @@ impl Model for MembraneFmu {
         // Outlet ports are holes in the wall: their triangles go, their inner nodes are fixed.
         let ports = shared.port_layout();
         let owner = shared.region_of_triangles();
-        let (mut triangles, mut patches) = (Vec::new(), Vec::new());
+        // Per wall triangle kept, its region (1-based, 0: none) for the snapshots.
+        let (mut triangles, mut patches, mut triangle_regions) = (Vec::new(), Vec::new(), Vec::new());
         // Each region's mean radial displacement weighs its triangles' nodes by a third of
         // the area.
         let mut region_nodes: Vec<Vec<(usize, f64)>> = vec![Vec::new(); regions.len()];
@@ -297,6 +301,7 @@ impl Model for MembraneFmu {
             };
             triangles.push(t);
             patches.push(patch);
+            triangle_regions.push(owner[k].map_or(0.0, |r| (r + 1) as f64));
         }
         for nodes in &mut region_nodes {
             // Not empty: the mesh file's regions hold at least one triangle each.
@@ -346,6 +351,7 @@ impl Model for MembraneFmu {
             compliance: vec![0.0; n / 3],
             inertia: vec![0.0; n / 3],
             shared,
+            triangle_regions,
         };
         if fmu.snapshots.on() {
             fmu.snapshot(0)?;

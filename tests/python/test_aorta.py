@@ -31,6 +31,8 @@ def runs(tmp_path_factory):
     for name, count in [("aorta", 3), ("aorta-nosupport", 3)]:
         scene = scene_with_mesh(out, f"{name}.toml", "ci", CI_MESH)
         args = ["cargo", "xtask", "run", str(scene), "--out", str(out / name), "--quiet", "--set", f"time.stop={count * PERIOD}"]
+        # Wall snapshots at the supported scene's times, for the regional wall distance.
+        args += ["--set", f"components.wall.parameters.snapshot_interval={PERIOD / 20!r}"]
         jobs[name] = subprocess.Popen(args, cwd=ROOT, stderr=subprocess.PIPE, text=True)
     for name, job in jobs.items():
         _, err = job.communicate()
@@ -85,6 +87,35 @@ def test_support_holds_the_spine_region(runs):
         peak[name] = np.max(np.abs(s["wall.region[4].displacement"][first]))
     print(f"spine region, first cycle: peak mean radial displacement {peak['aorta']:.3e} cm with support, {peak['aorta-nosupport']:.3e} without")
     assert peak["aorta"] < 0.2 * peak["aorta-nosupport"]
+
+
+def test_the_regional_wall_distance_is_zero_to_itself_and_within_the_displacement_difference(runs, tmp_path):
+    # The seed's measure (wall_distance.py) between the walls without and with support. Both
+    # are on one undeformed mesh, so each node of one wall is at most |y_a − y_b| from the other
+    # wall's surface (its own node there): a bound from outside the measure.
+    import meshio
+    from wall_distance import measure, series, summary
+
+    supported, free = runs / "aorta" / "wall" / "wall.pvd", runs / "aorta-nosupport" / "wall" / "wall.pvd"
+    assert all(linf == 0.0 and l2 == 0.0 for _, _, linf, l2 in measure(supported, supported))
+    rows = measure(free, supported)
+    names = ["ascending aorta and arch", "opposite to spine", "spine vicinity", "spine"]
+    assert sorted({r[1] for r in rows}) == sorted(names)
+    for (t, a), (_, b) in zip(series(free), series(supported)):
+        ma, mb = meshio.read(a), meshio.read(b)
+        difference = np.linalg.norm(ma.point_data["displacement"] - mb.point_data["displacement"], axis=1)
+        region = np.ravel(ma.cell_data_dict["region"]["triangle"]).astype(int)
+        triangles = ma.cells_dict["triangle"]
+        for k, name in enumerate(names, start=1):
+            bound = difference[np.unique(triangles[region == k])].max()
+            linf = next(r[2] for r in rows if r[0] == t and r[1] == name)
+            assert linf <= bound + 1e-12, (t, name, linf, bound)
+    table = summary(rows)
+    print("wall without support against the wall with support, per region (max L∞, RMS L2 over time, cm):")
+    for name in names:
+        print(f"  {name}: {table[name][0]:.3e}, {table[name][1]:.3e}")
+    # Support holds the spine region, so there the two walls part.
+    assert table["spine"][0] > 0.0
 
 
 def test_the_report_command_writes_its_tables_and_plots(runs, tmp_path):

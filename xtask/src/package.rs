@@ -69,7 +69,7 @@ pub fn package_scene(scene: &Path, overrides: &[String]) -> Result<Vec<PathBuf>>
     let text = fs::read_to_string(scene).with_context(|| format!("reading {}", scene.display()))?;
     let mut doc: toml::Table = toml::from_str(&text).with_context(|| format!("{} is not valid TOML (`master check` says where)", scene.display()))?;
     for o in overrides {
-        apply_override(&mut doc, o);
+        apply_override(&mut doc, o).with_context(|| scene.display().to_string())?;
     }
     let stem = scene.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     let scene_dir = scene.parent().unwrap_or(Path::new("."));
@@ -87,7 +87,7 @@ pub fn package_scene(scene: &Path, overrides: &[String]) -> Result<Vec<PathBuf>>
         })?;
         let mut config = config.as_table().cloned().ok_or_else(|| anyhow!("{}: components.{name}.config must be a table", scene.display()))?;
         // Files a config names are below the scene's folder; a generated mesh is below the
-        // scene's package folder.
+        // scene's package folder, so a config that names a geometry names no other file.
         let mut files = scene_dir.to_path_buf();
         if let Some(geometry) = config.get("geometry").cloned() {
             let geometry = geometry.as_str().ok_or_else(|| anyhow!("{}: components.{name}.config.geometry must name a [geometry.<name>] table of the scene", scene.display()))?;
@@ -114,24 +114,29 @@ pub fn package_scene(scene: &Path, overrides: &[String]) -> Result<Vec<PathBuf>>
     Ok(written)
 }
 
-/// An override `components.<c>.config.<key...>=v` or `geometry.<g>.<key...>=v` set in `doc`
-/// (others are the master's).
-fn apply_override(doc: &mut toml::Table, o: &str) {
-    let Some((key, value)) = o.split_once('=') else { return };
+/// An override `components.<c>.config.<key...>=v` or `geometry.<g>[.<key...>]=v` set in `doc`,
+/// creating tables on the way as the master's `--set` does (others are the master's alone).
+/// A geometry the scene does not have is an error: a misspelt name would leave the mesh as it
+/// was.
+fn apply_override(doc: &mut toml::Table, o: &str) -> Result<()> {
+    let Some((key, value)) = o.split_once('=') else { return Ok(()) };
     let parts: Vec<&str> = key.trim().split('.').collect();
-    let packaged = (parts.len() >= 4 && parts[0] == "components" && parts[2] == "config") || (parts.len() >= 3 && parts[0] == "geometry");
-    if !packaged {
-        return;
+    let geometry = parts.len() >= 2 && parts[0] == "geometry";
+    if !(geometry || (parts.len() >= 4 && parts[0] == "components" && parts[2] == "config")) {
+        return Ok(());
+    }
+    if geometry && doc.get("geometry").and_then(|g| g.get(parts[1])).is_none() {
+        let known: Vec<String> = doc.get("geometry").and_then(|g| g.as_table()).map(|g| g.keys().cloned().collect()).unwrap_or_default();
+        return Err(anyhow!("--set {o}: the scene has no [geometry.{}] (its geometries: {})", parts[1], if known.is_empty() { "none".into() } else { known.join(", ") }));
     }
     let value: toml::Value =
         toml::from_str::<toml::Table>(&format!("v = {}", value.trim())).ok().and_then(|mut t| t.remove("v")).unwrap_or_else(|| toml::Value::String(value.trim().to_string()));
-    let mut table = Some(doc);
+    let mut table = doc;
     for p in &parts[..parts.len() - 1] {
-        table = table.and_then(|t| t.get_mut(*p)).and_then(|t| t.as_table_mut());
+        table = table.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new())).as_table_mut().ok_or_else(|| anyhow!("--set {o}: '{p}' is not a table"))?;
     }
-    if let Some(t) = table {
-        t.insert(parts[parts.len() - 1].to_string(), value);
-    }
+    table.insert(parts[parts.len() - 1].to_string(), value);
+    Ok(())
 }
 
 /// Mesh the scene's `[geometry.<name>]` into `dir`/geometry/<name>.mesh (left as it is when it
@@ -149,7 +154,10 @@ fn write_mesh(geometries: &toml::Table, name: &str, dir: &Path) -> Result<String
     let bytes = shared.to_bytes();
     if fs::read(&path).ok().as_deref() != Some(&bytes[..]) {
         fs::create_dir_all(path.parent().expect("has a parent"))?;
-        fs::write(&path, &bytes).with_context(|| format!("writing {}", path.display()))?;
+        // Written beside it and renamed over it, as the archives are.
+        let partial = path.with_extension("mesh.partial");
+        fs::write(&partial, &bytes).with_context(|| format!("writing {}", partial.display()))?;
+        fs::rename(&partial, &path).with_context(|| format!("renaming {} to {}", partial.display(), path.display()))?;
     }
     Ok(file)
 }
