@@ -10,12 +10,12 @@
 //! `inlet.pressure` (mean over the inlet) and `inlet.flow`, and per probe the section's mean
 //! pressure, flow and centreline velocity.
 
-use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
-use fmi::model_description::ModelInfo;
-use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
 use std::path::Path;
 use std::sync::Arc;
 
+use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
+use fmi::model_description::ModelInfo;
+use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
 use mesh::shared::{MeshConfig, SharedMesh};
 use mesh::vtu::{Cells, Field, Snapshots};
 
@@ -332,8 +332,8 @@ impl Model for Fluid3dFmu {
             InletVars::Pressure { .. } => (None, Boundaries { dirichlet, traction: vec![mesh.outlet.clone(), mesh.inlet.clone()], inflow: vec![1] }),
         };
         let first_port = boundaries.traction.len();
-        for triangles in &ports.triangles {
-            boundaries.traction.push(triangles.iter().map(|&t| mesh.wall[t]).collect());
+        for port in &shared.ports {
+            boundaries.traction.push(port.triangles.iter().map(|&t| mesh.wall[t]).collect());
         }
         let params = NsParams { rho, mu, backflow: io.get(v.backflow) };
         let backend = if io.integer(v.pressure_solver) == 1 { SpdBackend::Cholesky } else { SpdBackend::AmgCg };
@@ -464,7 +464,7 @@ impl Model for Fluid3dFmu {
         self.snapshots.written = s.snapshots;
     }
 
-    /// The mesh file, under the path the config names.
+    /// The mesh file, under the path the config names, and the wall as VTU for other tools.
     fn generated_resources(config: &Fluid3dConfig) -> Result<fmi::ResourceFiles, String> {
         Ok(config.resources())
     }

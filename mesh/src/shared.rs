@@ -38,8 +38,6 @@ pub struct NamedFaces {
 /// Where the outlet ports are on the wall, worked out once for a component.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PortLayout {
-    /// Per port, the indices (into `mesh.wall`) of its triangles.
-    pub triangles: Vec<Vec<usize>>,
     /// Per wall triangle: whether a port holds it.
     pub in_port: Vec<bool>,
     /// Per wall node (position in `wall_nodes`): whether only port triangles touch it, so that
@@ -213,16 +211,15 @@ impl SharedMesh {
     /// The outlet ports on the wall.
     pub fn port_layout(&self) -> PortLayout {
         let mesh = &self.mesh;
-        let triangles: Vec<Vec<usize>> = self.ports.iter().map(|p| p.triangles.clone()).collect();
         let mut in_port = vec![false; mesh.wall.len()];
-        triangles.iter().flatten().for_each(|&t| in_port[t] = true);
+        self.ports.iter().flat_map(|p| &p.triangles).for_each(|&t| in_port[t] = true);
         let mut interior = vec![true; mesh.wall_nodes.len()];
         for (t, tri) in mesh.wall_surface().iter().enumerate() {
             if !in_port[t] {
                 tri.iter().for_each(|&i| interior[i] = false);
             }
         }
-        PortLayout { triangles, in_port, interior }
+        PortLayout { in_port, interior }
     }
 
     /// A probe position's error when it is off the centreline.
@@ -244,7 +241,7 @@ pub fn is_below(path: &Path) -> bool {
 /// The mesh a component's config names (`mesh = "<file>"`, a path below `dir`: the FMU's
 /// resources/, or the scene's package folder when it is packaged), or the default tube when
 /// it names none.
-pub fn load(file: Option<&str>, dir: Option<&Path>) -> Result<Arc<SharedMesh>, String> {
+fn read_named(file: Option<&str>, dir: Option<&Path>) -> Result<Arc<SharedMesh>, String> {
     let Some(file) = file else { return Ok(Arc::new(SharedMesh::default_tube())) };
     if !is_below(Path::new(file)) {
         return Err(format!("mesh = '{file}' must be a relative path below the FMU's resources/"));
@@ -267,10 +264,14 @@ pub struct MeshConfig<K> {
 impl<K: serde::de::DeserializeOwned + Default> MeshConfig<K> {
     /// Read a config's text, and the mesh file it names from `dir`.
     pub fn load(text: &str, dir: Option<&Path>) -> Result<MeshConfig<K>, String> {
-        let mut table: toml::Table = toml::from_str(text).map_err(|e| format!("config.toml: {}", e.to_string().trim()))?;
+        let table: toml::Table = toml::from_str(text).map_err(|e| format!("config.toml: {}", e.to_string().trim()))?;
+        MeshConfig::from_table(table, dir)
+    }
+
+    fn from_table(mut table: toml::Table, dir: Option<&Path>) -> Result<MeshConfig<K>, String> {
         let (file, probes) = take_mesh_keys(&mut table).map_err(|e| format!("config.toml: {e}"))?;
         let keys = K::deserialize(table).map_err(|e| format!("config.toml: {} (or geometry, mesh, probes)", e.to_string().trim()))?;
-        let shared = load(file.as_deref(), dir)?;
+        let shared = read_named(file.as_deref(), dir)?;
         shared.check_probes(&probes)?;
         Ok(MeshConfig { shared, file, probes, keys })
     }
@@ -313,19 +314,11 @@ impl<K: Default> Default for MeshConfig<K> {
     }
 }
 
-/// Configs are read by [`MeshConfig::load`], which reads the mesh file; through serde alone
-/// only a config that names none, on the default tube.
+/// Configs are read by [`MeshConfig::load`], with the folder of the mesh file; through serde
+/// there is none, so only a config that names no mesh file reads (on the default tube).
 impl<'de, K: serde::de::DeserializeOwned + Default> Deserialize<'de> for MeshConfig<K> {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let mut table = toml::Table::deserialize(d)?;
-        let (file, probes) = take_mesh_keys(&mut table).map_err(serde::de::Error::custom)?;
-        if file.is_some() {
-            return Err(serde::de::Error::custom("a config that names a mesh file is read with its resource folder (MeshConfig::load)"));
-        }
-        let keys = K::deserialize(table).map_err(serde::de::Error::custom)?;
-        let config = MeshConfig { probes, keys, ..MeshConfig::default() };
-        config.shared.check_probes(&config.probes).map_err(serde::de::Error::custom)?;
-        Ok(config)
+        MeshConfig::from_table(toml::Table::deserialize(d)?, None).map_err(serde::de::Error::custom)
     }
 }
 
@@ -359,11 +352,11 @@ mod tests {
         assert!(e.contains("truncated"), "{e}");
         let e = SharedMesh::from_bytes(b"solid cube\nfacet normal", "cube.stl").unwrap_err();
         assert!(e.contains("cube.stl: not a mesh file of this version"), "{e}");
-        let e = load(Some("vessel.mesh"), Some(Path::new("/nonexistent"))).unwrap_err();
+        let e = read_named(Some("vessel.mesh"), Some(Path::new("/nonexistent"))).unwrap_err();
         assert!(e.contains("cannot read the mesh file /nonexistent/vessel.mesh"), "{e}");
-        assert!(load(Some("../vessel.mesh"), Some(Path::new("/tmp"))).unwrap_err().contains("must be a relative path below"));
-        assert!(load(Some("vessel.mesh"), None).unwrap_err().contains("no resource location"));
-        assert_eq!(load(None, None).unwrap().mesh.nodes.len(), 41 * 65);
+        assert!(read_named(Some("../vessel.mesh"), Some(Path::new("/tmp"))).unwrap_err().contains("must be a relative path below"));
+        assert!(read_named(Some("vessel.mesh"), None).unwrap_err().contains("no resource location"));
+        assert_eq!(read_named(None, None).unwrap().mesh.nodes.len(), 41 * 65);
         // A body whose hash is right but whose indices are not (a file written by hand).
         let mut broken = shared.clone();
         broken.mesh.tets[0][0] = broken.mesh.nodes.len();
@@ -388,7 +381,7 @@ mod tests {
         let g: TubeGeometry = toml::from_str(text).unwrap();
         let shared = SharedMesh::build("vessel", text, &g).unwrap();
         let (m, layout) = (&shared.mesh, shared.port_layout());
-        let ports = &layout.triangles;
+        let ports: Vec<&Vec<usize>> = shared.ports.iter().map(|p| &p.triangles).collect();
         // The triangles that meet at the wall node (slice 10, angle 180°) have their centroids
         // within 0.6 cm of it; those of the next ring out do not (measured: 8 triangles).
         let centre = 10 * 12 + 6;

@@ -13,12 +13,12 @@
 //! the mean radial displacement.
 
 use std::f64::consts::PI;
+use std::path::Path;
+use std::sync::Arc;
 
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
 use fmi::model_description::ModelInfo;
 use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
-use std::path::Path;
-use std::sync::Arc;
 
 use mesh::shared::{MeshConfig, SharedMesh};
 use mesh::tube::TubeMesh;
@@ -429,7 +429,7 @@ impl Model for MembraneFmu {
         self.compliance.clone_from(&s.compliance);
     }
 
-    /// The mesh file, under the path the config names.
+    /// The mesh file, under the path the config names, and the wall as VTU for other tools.
     fn generated_resources(config: &MembraneConfig) -> Result<fmi::ResourceFiles, String> {
         Ok(config.resources())
     }
