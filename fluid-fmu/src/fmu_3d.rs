@@ -16,7 +16,9 @@ use std::sync::Arc;
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
 use fmi::model_description::ModelInfo;
 use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
+use mesh::section::Section;
 use mesh::shared::{MeshConfig, SharedMesh};
+use mesh::vessel::VesselMesh;
 use mesh::vtu::{Cells, Field, Snapshots};
 
 use crate::inlet_profile::{InletProfile, Profile};
@@ -92,6 +94,26 @@ pub struct Fluid3dState {
     snapshots: u64,
 }
 
+/// A probe: the section through the vessel normal to its centreline, and the P1 weights of
+/// the centreline point with the direction along which its velocity is reported.
+struct Probe {
+    section: Section,
+    centre: ([usize; 4], [f64; 4]),
+    tangent: Point,
+}
+
+impl Probe {
+    /// At the centreline's station nearest to s (a probe at an end reports on the end's
+    /// faces).
+    fn new(mesh: &VesselMesh, s: f64) -> Result<Probe, String> {
+        let k = mesh.nearest_station(s).ok_or("probes need a centreline")?;
+        let st = mesh.stations[k];
+        let section = Section::at_station(mesh, k)?;
+        let (t, w) = mesh.locate(st.centre).ok_or_else(|| format!("the probe's centre at s = {} ({:?}) is outside the mesh", st.s, st.centre))?;
+        Ok(Probe { section, centre: (mesh.tets[t], w), tangent: st.tangent })
+    }
+}
+
 pub struct Fluid3dFmu {
     shared: Arc<SharedMesh>,
     ns: Projection,
@@ -115,8 +137,7 @@ pub struct Fluid3dFmu {
     wall_dirichlet: Vec<Option<usize>>,
     /// How many Dirichlet nodes are wall nodes (they come first).
     walls: usize,
-    probe_slices: Vec<usize>,
-    probe_sections: Vec<Vec<[usize; 3]>>,
+    probes: Vec<Probe>,
     snapshots: Snapshots,
 }
 
@@ -157,13 +178,13 @@ impl Fluid3dFmu {
             // The inlet is traction boundary 1, oriented outward.
             InletVars::Pressure { flow, .. } => io.set(flow, -self.ns.traction_flux(1)),
         }
-        for (k, &slice) in self.probe_slices.iter().enumerate() {
-            let section = &self.probe_sections[k];
-            io.set(v.probe_pressure[k], self.ns.mean_pressure(section));
-            io.set(v.probe_flow[k], self.ns.flux(section));
-            let u = self.ns.state.u[self.shared.mesh.centre_node(slice)];
-            let t = self.shared.mesh.slices[slice].tangent;
-            io.set(v.probe_velocity[k], u[0] * t[0] + u[1] * t[1] + u[2] * t[2]);
+        let state = &self.ns.state;
+        for (k, probe) in self.probes.iter().enumerate() {
+            io.set(v.probe_pressure[k], probe.section.mean(&state.p));
+            io.set(v.probe_flow[k], probe.section.flux(&state.u));
+            let (nodes, w) = probe.centre;
+            let u: Point = [0, 1, 2].map(|c| (0..4).map(|j| w[j] * state.u[nodes[j]][c]).sum());
+            io.set(v.probe_velocity[k], u[0] * probe.tangent[0] + u[1] * probe.tangent[1] + u[2] * probe.tangent[2]);
         }
     }
 
@@ -324,7 +345,7 @@ impl Model for Fluid3dFmu {
         let walls = dirichlet.len();
         let (inlet, mut boundaries) = match v.inlet {
             InletVars::Flow { .. } => {
-                let inlet = InletProfile::new(&mesh, profile);
+                let inlet = InletProfile::new(mesh, profile);
                 dirichlet.extend(&inlet.nodes);
                 (Some(inlet), Boundaries { dirichlet, traction: vec![mesh.outlet.clone()], ..Default::default() })
             }
@@ -332,8 +353,8 @@ impl Model for Fluid3dFmu {
             InletVars::Pressure { .. } => (None, Boundaries { dirichlet, traction: vec![mesh.outlet.clone(), mesh.inlet.clone()], inflow: vec![1] }),
         };
         let first_port = boundaries.traction.len();
-        for port in &shared.ports {
-            boundaries.traction.push(port.triangles.iter().map(|&t| mesh.wall[t]).collect());
+        for k in 0..shared.ports.len() {
+            boundaries.traction.push(shared.port_triangles(k));
         }
         let params = NsParams { rho, mu, backflow: io.get(v.backflow) };
         let backend = if io.integer(v.pressure_solver) == 1 { SpdBackend::Cholesky } else { SpdBackend::AmgCg };
@@ -356,17 +377,18 @@ impl Model for Fluid3dFmu {
         }
         if let (1, Some(inlet), InletVars::Flow { flow, flow_rate, .. }) = (io.integer(v.initial), &inlet, v.inlet) {
             // The inlet's profile in every section (exact for a straight tube in steady or
-            // Womersley flow).
-            let speeds = inlet.speeds(io.get(flow), io.get(flow_rate));
-            let per_slice = mesh.per_slice();
-            for (k, slice) in mesh.slices.iter().enumerate() {
-                for (&i, &speed) in inlet.nodes.iter().zip(&speeds) {
-                    ns.state.u[k * per_slice + i] = slice.tangent.map(|d| d * speed);
-                }
+            // Womersley flow): at each node off the wall, the speed of its distance from the
+            // nearest station's centre, along that station's tangent.
+            let (q, q_rate) = (io.get(flow), io.get(flow_rate));
+            let on_wall = mesh.wall_position();
+            for (i, x) in mesh.nodes.iter().enumerate().filter(|(i, _)| on_wall[*i] == usize::MAX) {
+                let distance = |c: Point| ((x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2) + (x[2] - c[2]).powi(2)).sqrt();
+                let Some(st) = mesh.stations.iter().min_by(|a, b| distance(a.centre).total_cmp(&distance(b.centre))) else { break };
+                let r = distance(st.centre) / inlet.radius();
+                ns.state.u[i] = st.tangent.map(|d| d * inlet.speed_at(r, q, q_rate));
             }
         }
-        let probe_slices: Vec<usize> = v.config.probes.iter().map(|&s| mesh.nearest_slice(s)).collect();
-        let probe_sections = probe_slices.iter().map(|&k| mesh.section(k)).collect();
+        let probes = v.config.probes.iter().map(|&s| Probe::new(mesh, s)).collect::<Result<Vec<_>, _>>().map_err(ModelError::Numerical)?;
         let snapshots = Snapshots::new(io.get(v.snapshot_interval), &io.string(v.output_dir))
             .map_err(|(path, e)| ModelError::Resource { path, message: format!("cannot create the snapshot folder: {e}") })?;
         let given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
@@ -384,8 +406,7 @@ impl Model for Fluid3dFmu {
             first_port,
             wall_dirichlet,
             walls,
-            probe_slices,
-            probe_sections,
+            probes,
             snapshots,
             shared,
         };

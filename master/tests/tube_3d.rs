@@ -1,7 +1,7 @@
 //! The pressure-wave tube in 3D (scenes/tube-3d.toml): fluid-3d and solid-membrane through the
-//! master. The wave speed against the band 548–574 cm/s and the 1D model on the same tube, the
-//! fluid's volume change against the wall's swept volume, the supported variant, and the
-//! coupling: IQN-ILS against Aitken at Δt = 1e-4 (iterations pinned), explicit coupling
+//! master. The wave speed against the band 548–574 cm/s and the 1D model on the same tube (and
+//! on a Gmsh mesh of it, scenes/tube-3d-gmsh.toml), the fluid's volume change against the
+//! wall's swept volume, the supported variant, and the coupling: IQN-ILS against Aitken at Δt = 1e-4 (iterations pinned), explicit coupling
 //! diverging, and Robin–Neumann converging without acceleration.
 
 mod common;
@@ -52,6 +52,27 @@ fn the_3d_wave_travels_at_the_tube_speed_and_the_wall_sweeps_the_fluid_volume() 
     let s = summary(&dir);
     assert_eq!(s["steps"], 100);
     let total = s["iterations_total"].as_u64().unwrap();
+    assert!((850..=940).contains(&total), "IQN-ILS: {total} iterations");
+}
+
+/// The same tube on a mesh Gmsh made (scenes/tube-3d-gmsh.toml, tests/data/gmsh-tube.msh: 709
+/// unstructured nodes against the swept tube's 2665): the wave in the band and near the swept
+/// tube's speed, the volumes agreeing as closely, the coupling as hard.
+#[test]
+fn the_wave_on_a_gmsh_mesh_travels_as_on_the_swept_tube() {
+    let dir = scratch("tube-3d-gmsh");
+    let out = run(&scene("tube-3d-gmsh"), &dir, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let c = wave_speed(&dir);
+    let mismatch = volume_mismatch(&dir);
+    let total = summary(&dir)["iterations_total"].as_u64().unwrap();
+    eprintln!("tube-3d-gmsh: wave speed {c:.1} cm/s (swept tube: 565.5), volume mismatch {mismatch:.2e}, {total} iterations");
+    assert!(c > 548.0 * 0.95 && c < 574.0 * 1.05, "wave speed {c} cm/s outside 5% of 548-574");
+    // Measured 555.5, 1.8% under the swept tube's 565.5 on a quarter of its nodes.
+    assert!((c / 565.5 - 1.0).abs() < 0.03, "{c}");
+    // Measured 2.60e-7.
+    assert!(mismatch < 1e-6, "{mismatch}");
+    // Measured 892 over 100 steps (the swept tube: 884).
     assert!((850..=940).contains(&total), "IQN-ILS: {total} iterations");
 }
 

@@ -2,8 +2,9 @@
 //! component that names it (`resources/geometry/<name>.mesh`). Fluid and wall then stand on
 //! the same nodes because they read the same bytes, not because two configs agree.
 //!
-//! The file is one header line, `fsi-mesh 1 <hash>`, then the mesh, its outlet ports (as wall
-//! triangles) and its wall regions in bincode (variable-length integers). The hash is FNV-1a
+//! The file is one header line, `fsi-mesh 2 <hash>`, then the mesh (`VesselMesh`), its outlet
+//! ports (wall triangles, or faces of their own at a branch's end) and its wall regions in
+//! bincode (variable-length integers). The hash is FNV-1a
 //! (64 bits) of the bytes after the header, as 16 hex digits. It is an identity, not a
 //! signature: it tells two meshes apart, and a truncated or altered file from the one packaged.
 //! A component publishes it as its string constant `mesh.hash`; the master refuses an
@@ -16,23 +17,39 @@ use bincode::Options;
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::TubeGeometry;
-use crate::tube::TubeMesh;
+use crate::vessel::VesselMesh;
 
 /// The header's first word and the layout's version: change the version with the layout.
-const MAGIC: &str = "fsi-mesh 1";
+const MAGIC: &str = "fsi-mesh 2";
 
 /// The String constant under which a component publishes its mesh's hash, and what it says.
 pub const HASH_VARIABLE: &str = "mesh.hash";
 pub const HASH_DESCRIPTION: &str = "Hash of the mesh this FMU was packaged with (resources/geometry/); the master couples vectors on it only between FMUs of one mesh";
 
 /// Keys of a scene's geometry table: in a component's config they are a mistake to explain.
-const GEOMETRY_KEYS: [&str; 11] = ["radius", "length", "bend_radius", "centreline", "spline", "around", "rings", "along", "wall_layer", "ports", "regions"];
+const GEOMETRY_KEYS: [&str; 15] = ["radius", "length", "bend_radius", "centreline", "spline", "around", "rings", "along", "wall_layer", "ports", "regions", "file", "units", "gmsh", "gmsh_args"];
 
 /// A named set of wall triangles (indices into `mesh.wall`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NamedFaces {
     pub name: String,
     pub triangles: Vec<usize>,
+}
+
+/// Where an outlet port is: wall triangles (indices into `mesh.wall`) that are an outlet
+/// instead of wall, a hole where a side branch leaves; or the end face of a branch vessel,
+/// triangles of its own facing out of the blood.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum PortFaces {
+    Wall(Vec<usize>),
+    End(Vec<[usize; 3]>),
+}
+
+/// An outlet port: a name, and where it is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Port {
+    pub name: String,
+    pub faces: PortFaces,
 }
 
 /// Where the outlet ports are on the wall, worked out once for a component.
@@ -59,9 +76,9 @@ pub struct SharedMesh {
     pub name: String,
     /// The geometry table it was made from, as TOML: where the mesh came from.
     pub source: String,
-    pub mesh: TubeMesh,
+    pub mesh: VesselMesh,
     /// The outlet ports, in the geometry's order.
-    pub ports: Vec<NamedFaces>,
+    pub ports: Vec<Port>,
     /// The wall regions, in the geometry's order: disjoint, and none holds a port triangle.
     pub regions: Vec<NamedFaces>,
     /// FNV-1a of the file's body, 16 hex digits (not part of the body).
@@ -70,7 +87,7 @@ pub struct SharedMesh {
 }
 
 /// FNV-1a, 64 bits: a fixed, documented function, so that a hash is the same from every build.
-fn fnv1a(bytes: &[u8]) -> u64 {
+pub fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
@@ -83,11 +100,11 @@ impl SharedMesh {
             if triangles.is_empty() {
                 return Err(format!("port '{}' holds no wall triangle: make its radius larger than the wall's cells", p.name));
             }
-            ports.push(NamedFaces { name: p.name.clone(), triangles });
+            ports.push(Port { name: p.name.clone(), faces: PortFaces::Wall(triangles) });
         }
         // Each wall triangle outside the ports goes to the last region that holds its centroid
         // (arc length, and angle as the mean direction of its nodes').
-        let in_port: std::collections::HashSet<usize> = ports.iter().flat_map(|p| p.triangles.iter().copied()).collect();
+        let in_port: std::collections::HashSet<usize> = ports.iter().flat_map(|p| p.wall_triangles().iter().copied()).collect();
         let mut regions: Vec<NamedFaces> = geometry.regions.iter().map(|r| NamedFaces { name: r.name.clone(), triangles: Vec::new() }).collect();
         for (t, tri) in mesh.wall_surface().iter().enumerate().filter(|(t, _)| !in_port.contains(t)) {
             let coordinates = tri.map(|i| mesh.wall_coordinates[i]);
@@ -101,6 +118,11 @@ impl SharedMesh {
         if let Some(r) = regions.iter().find(|r| r.triangles.is_empty()) {
             return Err(format!("region '{}' holds no wall triangle (later regions take precedence, ports are not wall)", r.name));
         }
+        SharedMesh::new(name, source, mesh.vessel(), ports, regions)
+    }
+
+    /// The shared mesh of `mesh` with its ports and regions, checked and hashed.
+    pub fn new(name: &str, source: &str, mesh: VesselMesh, ports: Vec<Port>, regions: Vec<NamedFaces>) -> Result<SharedMesh, String> {
         let mut shared = SharedMesh { name: name.to_string(), source: source.to_string(), mesh, ports, regions, hash: String::new() };
         shared.check()?;
         shared.hash = format!("{:016x}", fnv1a(&shared.body()));
@@ -149,54 +171,65 @@ impl SharedMesh {
         SharedMesh::from_bytes(&bytes, &path.display().to_string())
     }
 
-    /// Every index in range and the swept tube's numbering (which probes, sections and rings
-    /// rely on), so that components may index freely: a file written by hand, or by another
-    /// layout under this version, is an error here rather than a panic in a component.
+    /// The mesh's own checks (`VesselMesh::check`: indices, orientation, a closed boundary
+    /// in parts), and ports and regions that do not overlap, so that components may index
+    /// freely: a file written by hand is an error here rather than a panic in a component.
     fn check(&self) -> Result<(), String> {
-        let (m, s) = (&self.mesh, &self.mesh.spec);
-        if s.around < 3 || s.rings < 1 || s.along < 1 {
-            return Err(format!("its tube has around = {}, rings = {}, along = {} (at least 3, 1 and 1)", s.around, s.rings, s.along));
-        }
-        let per_slice = s.rings.checked_mul(s.around).and_then(|r| r.checked_add(1));
-        let count = per_slice.and_then(|p| p.checked_mul(s.along + 1));
-        if count != Some(m.nodes.len()) || m.slices.len() != s.along + 1 || Some(m.wall_nodes.len()) != s.around.checked_mul(s.along + 1) || m.wall_coordinates.len() != m.wall_nodes.len() {
-            return Err(format!("the mesh's counts disagree with its tube ({} nodes, {} slices, {} wall nodes for {:?})", m.nodes.len(), m.slices.len(), m.wall_nodes.len(), s));
-        }
-        let (n, per_slice) = (m.nodes.len(), per_slice.expect("checked"));
-        if let Some(i) = m.tets.iter().flatten().chain(m.inlet.iter().flatten()).chain(m.outlet.iter().flatten()).chain(m.wall.iter().flatten()).copied().find(|&i| i >= n) {
-            return Err(format!("node {i} is referred to, but the mesh has {n} nodes"));
-        }
-        for (j, &i) in m.wall_nodes.iter().enumerate() {
-            let swept = (j / s.around) * per_slice + 1 + (s.rings - 1) * s.around + j % s.around;
-            if i != swept {
-                return Err(format!("wall node {j} is node {i}, not node {swept} of the swept tube's numbering"));
-            }
-        }
-        let mut on_wall = vec![false; n];
-        m.wall_nodes.iter().for_each(|&i| on_wall[i] = true);
-        if let Some(t) = m.wall.iter().position(|t| t.iter().any(|&i| !on_wall[i])) {
-            return Err(format!("wall triangle {t} has a node that is not a wall node"));
-        }
-        if m.inlet.iter().flatten().any(|&i| i >= per_slice) || m.outlet.iter().flatten().any(|&i| i < s.along * per_slice) {
-            return Err("the inlet and outlet triangles are not on the first and last sections".into());
-        }
+        let m = &self.mesh;
+        let ends: Vec<&[[usize; 3]]> = self.ports.iter().filter_map(|p| if let PortFaces::End(f) = &p.faces { Some(&f[..]) } else { None }).collect();
+        m.check(&ends)?;
         let mut owner = vec![None; m.wall.len()];
-        for (k, faces) in self.ports.iter().chain(&self.regions).enumerate() {
-            if faces.triangles.is_empty() {
-                return Err(format!("'{}' holds no wall triangle", faces.name));
+        let wall_sets = self.ports.iter().map(|p| (&p.name, p.wall_triangles())).chain(self.regions.iter().map(|r| (&r.name, &r.triangles[..])));
+        let names: Vec<&String> = wall_sets.clone().map(|(n, _)| n).collect();
+        for (k, (name, triangles)) in wall_sets.enumerate() {
+            if triangles.is_empty() && !matches!(self.ports.get(k).map(|p| &p.faces), Some(PortFaces::End(_))) {
+                return Err(format!("'{name}' holds no wall triangle"));
             }
-            for &t in &faces.triangles {
+            for &t in triangles {
                 match owner.get(t) {
-                    None => return Err(format!("'{}' names wall triangle {t}, beyond the {} there are", faces.name, m.wall.len())),
+                    None => return Err(format!("'{name}' names wall triangle {t}, beyond the {} there are", m.wall.len())),
                     Some(Some(other)) => {
-                        let other = self.ports.iter().chain(&self.regions).nth(*other).map_or("", |f| f.name.as_str());
-                        return Err(format!("wall triangle {t} is in '{}' and in '{other}': ports and regions may not overlap (move or shrink the ports)", faces.name));
+                        let other: &String = names[*other];
+                        return Err(format!("wall triangle {t} is in '{name}' and in '{other}': ports and regions may not overlap (move or shrink the ports)"));
                     }
                     _ => owner[t] = Some(k),
                 }
             }
         }
+        if let Some(p) = self.ports.iter().find(|p| matches!(&p.faces, PortFaces::End(f) if f.is_empty())) {
+            return Err(format!("port '{}' has no faces", p.name));
+        }
         Ok(())
+    }
+
+    /// What the mesh is, in a line: node counts, element quality, and the area of each
+    /// port and region (cm²).
+    pub fn summary(&self) -> String {
+        let m = &self.mesh;
+        let area = |t: &[usize]| m.area(&t.iter().map(|&k| m.wall[k]).collect::<Vec<_>>());
+        let ports: Vec<String> = (0..self.ports.len()).map(|k| format!("{} {:.3}", self.ports[k].name, m.area(&self.port_triangles(k)))).collect();
+        let regions: Vec<String> = self.regions.iter().map(|r| format!("{} {:.2}", r.name, area(&r.triangles))).collect();
+        format!(
+            "{} nodes, {} wall nodes, {} stations; {}; inlet {:.3} cm², outlet {:.3}, ports: {}; wall {:.2} cm², regions: {}",
+            m.nodes.len(),
+            m.wall_nodes.len(),
+            m.stations.len(),
+            crate::quality::quality(&m.nodes, &m.tets),
+            m.area(&m.inlet),
+            m.area(&m.outlet),
+            if ports.is_empty() { "none".into() } else { ports.join(", ") },
+            m.area(&m.wall),
+            if regions.is_empty() { "none".into() } else { regions.join(", ") },
+        )
+    }
+
+    /// The triangles of port k (mesh numbering, facing out of the blood): its traction
+    /// boundary.
+    pub fn port_triangles(&self, k: usize) -> Vec<[usize; 3]> {
+        match &self.ports[k].faces {
+            PortFaces::Wall(t) => t.iter().map(|&t| self.mesh.wall[t]).collect(),
+            PortFaces::End(f) => f.clone(),
+        }
     }
 
     /// Per wall triangle (index into `mesh.wall`), the region that holds it.
@@ -212,7 +245,7 @@ impl SharedMesh {
     pub fn port_layout(&self) -> PortLayout {
         let mesh = &self.mesh;
         let mut in_port = vec![false; mesh.wall.len()];
-        self.ports.iter().flat_map(|p| &p.triangles).for_each(|&t| in_port[t] = true);
+        self.ports.iter().flat_map(|p| p.wall_triangles()).for_each(|&t| in_port[t] = true);
         let mut interior = vec![true; mesh.wall_nodes.len()];
         for (t, tri) in mesh.wall_surface().iter().enumerate() {
             if !in_port[t] {
@@ -224,10 +257,36 @@ impl SharedMesh {
 
     /// A probe position's error when it is off the centreline.
     pub fn check_probes(&self, probes: &[f64]) -> Result<(), String> {
+        if !probes.is_empty() && self.mesh.stations.is_empty() {
+            return Err(format!("probes are arc lengths along a centreline, and geometry '{}' has none (give its centreline)", self.name));
+        }
         let length = self.mesh.length();
         match probes.iter().find(|s| !(0.0..=length + 1e-9).contains(*s)) {
             Some(s) => Err(format!("probe at s = {s} is outside the tube [0, {length}] of geometry '{}'", self.name)),
             None => Ok(()),
+        }
+    }
+}
+
+/// Mesh a scene's geometry table (`[geometry.<name>]`): a mesh file (`file = "..."`, relative
+/// to `base`, the scene's folder; `crate::imported`) or a swept tube (`TubeGeometry`).
+pub fn build_geometry(name: &str, table: &toml::Table, base: &Path) -> Result<SharedMesh, String> {
+    let source = toml::to_string(table).map_err(|e| e.to_string())?;
+    if crate::imported::is_imported(table) {
+        let g = crate::imported::FileGeometry::deserialize(table.clone()).map_err(|e| e.to_string().trim().to_string())?;
+        crate::imported::import(name, &source, &g, base)
+    } else {
+        let g: TubeGeometry = toml::from_str(&source).map_err(|e| e.to_string().trim().to_string())?;
+        SharedMesh::build(name, &source, &g)
+    }
+}
+
+impl Port {
+    /// Its wall triangles (none for a branch's end).
+    pub fn wall_triangles(&self) -> &[usize] {
+        match &self.faces {
+            PortFaces::Wall(t) => t,
+            PortFaces::End(_) => &[],
         }
     }
 }
@@ -362,12 +421,22 @@ mod tests {
         broken.mesh.tets[0][0] = broken.mesh.nodes.len();
         let e = SharedMesh::from_bytes(&broken.to_bytes(), "hand.mesh").unwrap_err();
         assert!(e.contains("hand.mesh: node") && e.contains("is referred to"), "{e}");
-        let mut renumbered = shared.clone();
-        renumbered.mesh.wall_nodes.swap(0, 1);
-        let e = SharedMesh::from_bytes(&renumbered.to_bytes(), "hand.mesh").unwrap_err();
-        assert!(e.contains("wall node 0 is node 14, not node 13 of the swept tube's numbering"), "{e}");
+        // What an imported mesh could get wrong: a wall triangle turned inwards, one missing
+        // (a hole in the boundary), an inverted tetrahedron.
+        let mut turned = shared.clone();
+        turned.mesh.wall[5].swap(1, 2);
+        let e = SharedMesh::from_bytes(&turned.to_bytes(), "hand.mesh").unwrap_err();
+        assert!(e.contains("hand.mesh: wall triangle 5") && e.contains("faces into the blood"), "{e}");
+        let mut holed = shared.clone();
+        holed.mesh.wall.pop();
+        let e = SharedMesh::from_bytes(&holed.to_bytes(), "hand.mesh").unwrap_err();
+        assert!(e.contains("1 boundary faces belong to no part"), "{e}");
+        let mut inverted = shared.clone();
+        inverted.mesh.tets[7].swap(0, 1);
+        let e = SharedMesh::from_bytes(&inverted.to_bytes(), "hand.mesh").unwrap_err();
+        assert!(e.contains("tetrahedron 7") && e.contains("is inverted or flat"), "{e}");
         let mut overlapping = shared.clone();
-        overlapping.regions.push(NamedFaces { name: "back".into(), triangles: vec![shared.ports[0].triangles[0]] });
+        overlapping.regions.push(NamedFaces { name: "back".into(), triangles: vec![shared.ports[0].wall_triangles()[0]] });
         let e = SharedMesh::from_bytes(&overlapping.to_bytes(), "hand.mesh").unwrap_err();
         assert!(e.contains("is in 'back' and in 'branch': ports and regions may not overlap"), "{e}");
         // A geometry key in a component's config says where it belongs now.
@@ -381,7 +450,7 @@ mod tests {
         let g: TubeGeometry = toml::from_str(text).unwrap();
         let shared = SharedMesh::build("vessel", text, &g).unwrap();
         let (m, layout) = (&shared.mesh, shared.port_layout());
-        let ports: Vec<&Vec<usize>> = shared.ports.iter().map(|p| &p.triangles).collect();
+        let ports: Vec<&[usize]> = shared.ports.iter().map(|p| p.wall_triangles()).collect();
         // The triangles that meet at the wall node (slice 10, angle 180°) have their centroids
         // within 0.6 cm of it; those of the next ring out do not (measured: 8 triangles).
         let centre = 10 * 12 + 6;

@@ -11,6 +11,8 @@
 
 use std::f64::consts::PI;
 
+use crate::vessel::{Station, VesselMesh};
+
 pub type Point = [f64; 3];
 
 /// A centreline: points through which the tube's axis passes, joined by straight segments.
@@ -20,13 +22,13 @@ pub struct Centreline {
     pub points: Vec<Point>,
 }
 
-fn sub(a: Point, b: Point) -> Point {
+pub(crate) fn sub(a: Point, b: Point) -> Point {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
-fn add(a: Point, b: Point) -> Point {
+pub(crate) fn add(a: Point, b: Point) -> Point {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
-fn scale(a: Point, s: f64) -> Point {
+pub(crate) fn scale(a: Point, s: f64) -> Point {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 pub(crate) fn dot(a: Point, b: Point) -> f64 {
@@ -38,7 +40,7 @@ pub(crate) fn cross(a: Point, b: Point) -> Point {
 pub(crate) fn norm(a: Point) -> f64 {
     dot(a, a).sqrt()
 }
-fn unit(a: Point) -> Point {
+pub(crate) fn unit(a: Point) -> Point {
     scale(a, 1.0 / norm(a))
 }
 
@@ -106,6 +108,25 @@ impl Centreline {
 
     pub fn length(&self) -> f64 {
         *self.stations().last().unwrap()
+    }
+
+    /// `count` (≥ 2) evenly spaced samples from start to end: arc length, position, unit
+    /// tangent and the normal of a rotation-minimizing frame (the normal transported from
+    /// sample to sample, so bends and arches do not twist).
+    pub fn frames(&self, count: usize) -> Vec<(f64, Point, Point, Point)> {
+        let length = self.length();
+        let (_, t0) = self.at(0.0);
+        let helper = if t0[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+        let mut normal = unit(cross(cross(t0, helper), t0));
+        (0..count)
+            .map(|k| {
+                let s = length * k as f64 / (count - 1) as f64;
+                let (centre, t) = self.at(s);
+                // Project the previous normal onto the plane of the new tangent.
+                normal = unit(sub(normal, scale(t, dot(normal, t))));
+                (s, centre, t, normal)
+            })
+            .collect()
     }
 
     /// Position and unit tangent at arc length s (linear between points; the tangent of a
@@ -225,21 +246,12 @@ impl TubeMesh {
             return Err("the centreline needs at least two distinct points".into());
         }
         let fractions = spec.ring_fractions()?;
-        let length = line.length();
         let per_slice = 1 + spec.rings * spec.around;
         let mut nodes = Vec::with_capacity(per_slice * (spec.along + 1));
-        // Rotation-minimizing frame: transport the normal from slice to slice.
-        let (_, t0) = line.at(0.0);
-        let helper = if t0[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
-        let mut normal = unit(cross(cross(t0, helper), t0));
         let mut wall_coordinates = Vec::new();
         let mut slices = Vec::with_capacity(spec.along + 1);
-        for k in 0..=spec.along {
-            let s = length * k as f64 / spec.along as f64;
-            let (centre, t) = line.at(s);
+        for (s, centre, t, normal) in line.frames(spec.along + 1) {
             slices.push(Slice { centre, tangent: t, s });
-            // Project the previous normal onto the plane of the new tangent.
-            normal = unit(sub(normal, scale(t, dot(normal, t))));
             let binormal = cross(t, normal);
             nodes.push(centre);
             for r in 1..=spec.rings {
@@ -381,6 +393,27 @@ impl TubeMesh {
     pub fn end_rings(&self) -> (Vec<usize>, Vec<usize>) {
         let n = self.spec.around;
         ((0..n).collect(), (self.wall_nodes.len() - n..self.wall_nodes.len()).collect())
+    }
+
+    /// The mesh as the components use it: the slices become the centreline's stations, each
+    /// with the frame's first normal (towards its wall node at angle 0) and the tube's radius.
+    pub fn vessel(&self) -> VesselMesh {
+        let around = self.spec.around;
+        let stations = self
+            .slices
+            .iter()
+            .enumerate()
+            .map(|(k, sl)| Station { centre: sl.centre, tangent: sl.tangent, normal: unit(sub(self.nodes[self.wall_nodes[k * around]], sl.centre)), s: sl.s, radius: self.spec.radius })
+            .collect();
+        VesselMesh {
+            nodes: self.nodes.clone(),
+            tets: self.tets.clone(),
+            inlet: self.inlet.clone(),
+            outlet: self.outlet.clone(),
+            wall: self.wall.clone(),
+            wall_nodes: self.wall_nodes.clone(),
+            stations,
+        }
     }
 }
 

@@ -12,16 +12,13 @@
 //! `inlet_ring.displacement[3]` (its mean), per probe the radial displacement, and per region
 //! the mean radial displacement.
 
-use std::f64::consts::PI;
 use std::path::Path;
-use std::sync::Arc;
 
 use fmi::model_description::table::{Feedthrough, IntegerVar, Range, RealVar, RealVec, StringVar, VariableTable};
 use fmi::model_description::ModelInfo;
 use fmi::{check_state_vector, Context, Io, Model, ModelError, Step};
 
-use mesh::shared::{MeshConfig, SharedMesh};
-use mesh::tube::TubeMesh;
+use mesh::shared::MeshConfig;
 use mesh::vtu::{Cells, Field, Snapshots};
 use serde::{Deserialize, Serialize};
 
@@ -93,16 +90,18 @@ pub struct MembraneFmuState {
 }
 
 pub struct MembraneFmu {
-    shared: Arc<SharedMesh>,
     /// Per wall triangle of the membrane, its region, 1-based (0: none): the snapshots' cell
     /// field `region`, by which `tests/python/wall_distance.py` measures region by region.
     triangle_regions: Vec<f64>,
     wall: Membrane,
     inlet: Vec<usize>,
-    /// Per probe: wall node and its outward radial unit vector.
+    /// Per wall node, the wall's outward unit normal: the direction of "radial"
+    /// displacements.
+    normals: Vec<Point>,
+    /// Per probe: wall node and its outward normal.
     probes: Vec<(usize, Point)>,
     /// Per region: its wall nodes, each with its weight (summing to 1) times its outward
-    /// radial unit vector, so that the mean radial displacement is Σ y·w.
+    /// normal, so that the mean radial displacement is Σ y·w.
     region_nodes: Vec<Vec<(usize, Point)>>,
     force: [Vec<f64>; 2],
     target: [Vec<f64>; 2],
@@ -112,15 +111,6 @@ pub struct MembraneFmu {
     compliance: Vec<f64>,
     /// The fluid's inertia per node at the end of the step (its Robin data).
     inertia: Vec<f64>,
-}
-
-/// Unit vector from the slice centre to wall node i.
-fn radial(mesh: &TubeMesh, i: usize) -> Point {
-    let x = mesh.nodes[mesh.wall_nodes[i]];
-    let c = mesh.slices[i / mesh.spec.around].centre;
-    let r = [x[0] - c[0], x[1] - c[1], x[2] - c[2]];
-    let l = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
-    r.map(|v| v / l)
 }
 
 impl MembraneFmu {
@@ -142,7 +132,7 @@ impl MembraneFmu {
 
     fn snapshot(&self, k: u64) -> Result<(), ModelError> {
         let s = &self.wall.state;
-        let radial_displacement: Vec<f64> = (0..self.shared.mesh.wall_nodes.len()).map(|i| (0..3).map(|d| s.y[3 * i + d] * radial(&self.shared.mesh, i)[d]).sum()).collect();
+        let radial_displacement: Vec<f64> = self.normals.iter().enumerate().map(|(i, n)| (0..3).map(|d| s.y[3 * i + d] * n[d]).sum()).collect();
         let fields = [
             Field { name: "displacement", components: 3, values: &s.y },
             Field { name: "velocity", components: 3, values: &s.u },
@@ -204,7 +194,7 @@ impl Model for MembraneFmu {
         let mesh = &config.shared.mesh;
         let n = mesh.wall_nodes.len();
         t.string_constant(mesh::shared::HASH_VARIABLE, &config.shared.hash, mesh::shared::HASH_DESCRIPTION);
-        let centre = mesh.slices[0].centre;
+        let centre = mesh.centroid(&mesh.inlet);
         let vector3 = |t: &mut VariableTable, name: &str, unit: &str, what: &str| t.input_vec(name, 3, unit, 0.0, what);
         let translation = vector3(t, "root.translation", "cm", "Heart motion: translation of the rotation centre");
         let rotation = vector3(t, "root.rotation", "rad", "Heart motion: rotation vector");
@@ -308,14 +298,16 @@ impl Model for MembraneFmu {
             let total: f64 = nodes.iter().map(|n| n.1).sum();
             nodes.iter_mut().for_each(|n| n.1 /= total);
         }
-        let region_nodes: Vec<Vec<(usize, Point)>> = region_nodes.into_iter().map(|nodes| nodes.into_iter().map(|(i, w)| (i, radial(mesh, i).map(|r| w * r))).collect()).collect();
-        let (inlet, outlet) = mesh.end_rings();
+        let normals = mesh.wall_normals();
+        let region_nodes: Vec<Vec<(usize, Point)>> = region_nodes.into_iter().map(|nodes| nodes.into_iter().map(|(i, w)| (i, normals[i].map(|r| w * r))).collect()).collect();
+        // The wall's boundary rings: the inlet's, then the outlet's and any branch ends'.
+        let (inlet, outlets) = mesh.wall_rings().map_err(|e| ModelError::Numerical(format!("{}: {e}", shared.name)))?;
         let (mut edges, mut clamped) = (Vec::new(), Vec::new());
         clamped.extend(ports.interior_nodes());
         if io.integer(v.clamped) == 1 {
-            clamped.extend(inlet.iter().chain(&outlet));
+            clamped.extend(inlet.iter().chain(outlets.iter().flatten()));
         } else {
-            for (nodes, [k_s, c_s]) in [(&inlet, v.inlet_ring), (&outlet, v.outlet_ring)] {
+            for (nodes, [k_s, c_s]) in std::iter::once((&inlet, v.inlet_ring)).chain(outlets.iter().map(|o| (o, v.outlet_ring))) {
                 let (k_s, c_s) = (io.get(k_s), io.get(c_s));
                 if k_s > 0.0 || c_s > 0.0 {
                     edges.push(EdgeSupport { nodes: nodes.clone(), h, k_s, c_s });
@@ -323,18 +315,16 @@ impl Model for MembraneFmu {
             }
         }
         let wall = Membrane::new(params, mesh.wall_points(), triangles, &patches, &edges, &clamped).map_err(ModelError::Numerical)?;
-        let around = mesh.spec.around;
+        // A probe at (s, angle): the wall node nearest to that point of the circle at the
+        // station nearest to s (the config's probes are checked against the centreline).
         let angles = v.config.keys.angles();
         let probes = v
             .config
             .probes
             .iter()
             .flat_map(|&s| angles.iter().map(move |&a| (s, a)))
-            .map(|(s, a)| {
-                let j = ((a.to_radians().rem_euclid(2.0 * PI)) / (2.0 * PI) * around as f64).round() as usize % around;
-                let i = mesh.nearest_slice(s) * around + j;
-                (i, radial(mesh, i))
-            })
+            .filter_map(|(s, a)| mesh.nearest_station(s).map(|k| mesh.nearest_wall_node(mesh.stations[k].wall_point(a.to_radians()))))
+            .map(|i| (i, normals[i]))
             .collect();
         let n = 3 * mesh.wall_nodes.len();
         let snapshots = Snapshots::new(io.get(v.snapshot_interval), &io.string(v.output_dir))
@@ -342,6 +332,7 @@ impl Model for MembraneFmu {
         let fmu = MembraneFmu {
             wall,
             inlet,
+            normals,
             probes,
             region_nodes,
             force: [vec![0.0; n], vec![0.0; n]],
@@ -350,7 +341,6 @@ impl Model for MembraneFmu {
             robin_pressure: vec![0.0; n / 3],
             compliance: vec![0.0; n / 3],
             inertia: vec![0.0; n / 3],
-            shared,
             triangle_regions,
         };
         if fmu.snapshots.on() {

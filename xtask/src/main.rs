@@ -1,5 +1,6 @@
 //! `cargo xtask <task>`: the project's tasks, in Rust so that they run the same everywhere.
 
+mod gmsh;
 mod package;
 mod test;
 

@@ -8,8 +8,6 @@ use std::process::Command;
 
 use anyhow::{anyhow, Context, Result};
 use fmi::describe::Component;
-use mesh::geometry::TubeGeometry;
-use mesh::shared::SharedMesh;
 use zip::write::SimpleFileOptions;
 
 use crate::{root, run, target_dir};
@@ -94,7 +92,7 @@ pub fn package_scene(scene: &Path, overrides: &[String]) -> Result<Vec<PathBuf>>
             let file = match meshes.get(geometry) {
                 Some(file) => file.clone(),
                 None => {
-                    let file = write_mesh(&geometries, geometry, &dir).with_context(|| format!("{}: components.{name}.config", scene.display()))?;
+                    let file = write_mesh(&geometries, geometry, scene_dir, &dir).with_context(|| format!("{}: components.{name}.config", scene.display()))?;
                     meshes.insert(geometry.to_string(), file.clone());
                     file
                 }
@@ -139,16 +137,24 @@ fn apply_override(doc: &mut toml::Table, o: &str) -> Result<()> {
     Ok(())
 }
 
-/// Mesh the scene's `[geometry.<name>]` into `dir`/geometry/<name>.mesh (left as it is when it
-/// holds these bytes already); the file's path below `dir`.
-fn write_mesh(geometries: &toml::Table, name: &str, dir: &Path) -> Result<String> {
+/// Mesh the scene's `[geometry.<name>]` (a swept tube, or a mesh file below `scene_dir`) into
+/// `dir`/geometry/<name>.mesh (left as it is when it holds these bytes already); the file's
+/// path below `dir`.
+fn write_mesh(geometries: &toml::Table, name: &str, scene_dir: &Path, dir: &Path) -> Result<String> {
     let table = geometries.get(name).and_then(|g| g.as_table()).ok_or_else(|| {
         let known: Vec<&str> = geometries.keys().map(|k| k.as_str()).collect();
         anyhow!("geometry = '{name}': the scene has no [geometry.{name}] (its geometries: {})", if known.is_empty() { "none".to_string() } else { known.join(", ") })
     })?;
-    let source = toml::to_string(table)?;
-    let geometry: TubeGeometry = toml::from_str(&source).map_err(|e| anyhow!("[geometry.{name}]: {}", e.to_string().trim()))?;
-    let shared = SharedMesh::build(name, &source, &geometry).map_err(|e| anyhow!("[geometry.{name}]: {e}"))?;
+    // A mesh Gmsh makes here goes beside the mesh file, and the geometry reads it from there.
+    let (table, base) = if crate::gmsh::wanted(table) {
+        let mut table = table.clone();
+        let file = crate::gmsh::generate(&table, name, scene_dir, &dir.join("geometry")).with_context(|| format!("[geometry.{name}]"))?;
+        table.insert("file".into(), toml::Value::String(file));
+        (table, dir.join("geometry"))
+    } else {
+        (table.clone(), scene_dir.to_path_buf())
+    };
+    let shared = mesh::shared::build_geometry(name, &table, &base).map_err(|e| anyhow!("[geometry.{name}]: {e}"))?;
     let file = format!("geometry/{name}.mesh");
     let path = dir.join(&file);
     let bytes = shared.to_bytes();
@@ -158,6 +164,7 @@ fn write_mesh(geometries: &toml::Table, name: &str, dir: &Path) -> Result<String
         let partial = path.with_extension("mesh.partial");
         fs::write(&partial, &bytes).with_context(|| format!("writing {}", partial.display()))?;
         fs::rename(&partial, &path).with_context(|| format!("renaming {} to {}", partial.display(), path.display()))?;
+        eprintln!("[geometry.{name}] meshed into {}: {}", path.display(), shared.summary());
     }
     Ok(file)
 }

@@ -103,7 +103,7 @@ fn the_outflow_equals_the_inflow_through_a_moving_wall() {
     // of the outlet is Q minus the wall's swept-volume rate, to the solvers' tolerance.
     let spec = TubeSpec::uniform(0.5, 12, 3, 10);
     let m = TubeMesh::sweep(&Centreline::straight(2.0), &spec).unwrap();
-    let inlet = InletProfile::new(&m, Profile::Parabolic);
+    let inlet = InletProfile::new(&m.vessel(), Profile::Parabolic);
     let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, NsParams { rho: 1.0, mu: 0.03, ..params() });
     let nw = m.wall_nodes.len();
     let mut given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
@@ -133,7 +133,7 @@ fn the_outflow_equals_the_inflow_through_a_moving_wall() {
 fn a_repeated_step_reuses_the_velocity_step_and_matches_a_fresh_one() {
     let spec = TubeSpec::uniform(0.5, 12, 3, 8);
     let m = TubeMesh::sweep(&Centreline::straight(2.0), &spec).unwrap();
-    let inlet = InletProfile::new(&m, Profile::Parabolic);
+    let inlet = InletProfile::new(&m.vessel(), Profile::Parabolic);
     let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, params());
     let nw = m.wall_nodes.len();
     let mut given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
@@ -181,7 +181,7 @@ fn womersley_series(spec: &TubeSpec, steps_per_period: usize, periods: usize, me
     let w = Womersley::new(r, omega, RHO, MU);
     let steady = Womersley::new(r, 1e-9, RHO, MU);
     let q_hat = num_complex::Complex64::new(0.0, -2.0);
-    let inlet = InletProfile::new(&m, Profile::Womersley { omega, mean, rho: RHO, mu: MU });
+    let inlet = InletProfile::new(&m.vessel(), Profile::Womersley { omega, mean, rho: RHO, mu: MU });
     let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, NsParams { backflow: 0.0, ..params() });
     let period = 2.0 * PI / omega;
     let dt = period / steps_per_period as f64;
@@ -281,7 +281,7 @@ fn a_flow_started_at_large_steps_settles_to_poiseuille() {
     // steps as the boundary layer develops.
     let spec = TubeSpec::uniform(0.5, 24, 8, 8);
     let m = TubeMesh::sweep(&Centreline::straight(1.0), &spec).unwrap();
-    let inlet = InletProfile::new(&m, Profile::Parabolic);
+    let inlet = InletProfile::new(&m.vessel(), Profile::Parabolic);
     let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, params());
     let nw = m.wall_nodes.len();
     let mut given = vec![[0.0; 3]; ns.dirichlet_nodes().len()];
@@ -341,7 +341,7 @@ fn a_robin_wall_at_its_fixed_point_is_the_dirichlet_wall_and_off_it_moves_by_its
     // The wall moves outward with a prescribed speed, as in the outflow test above.
     let spec = TubeSpec::uniform(0.5, 12, 3, 10);
     let m = TubeMesh::sweep(&Centreline::straight(2.0), &spec).unwrap();
-    let inlet = InletProfile::new(&m, Profile::Parabolic);
+    let inlet = InletProfile::new(&m.vessel(), Profile::Parabolic);
     let fluid = || flow_driven(&m, &inlet, SpdBackend::AmgCg, NsParams { rho: 1.0, mu: 0.03, ..params() });
     let mut dirichlet = fluid();
     let (nw, nd) = (m.wall_nodes.len(), dirichlet.dirichlet_nodes().len());
