@@ -2,10 +2,11 @@
 and scenes/aorta-nosupport.toml): pressures and flows at each outlet, the cycle-to-cycle change,
 the wall displacement per region (peak, RMS, oscillation), and two plots.
 
-    python aorta_report.py RUN_WITH RUN_WITHOUT OUT_DIR
+    python aorta_report.py RUN_WITH RUN_WITHOUT OUT_DIR [--stem aorta-branched]
     python aorta_report.py --cycles RUN [RUN ...]
 
-writes OUT_DIR/aorta-results.md (tables), OUT_DIR/aorta-outlets.png and OUT_DIR/aorta-displacement.png.
+writes OUT_DIR/aorta-results.md (tables), OUT_DIR/aorta-outlets.png and OUT_DIR/aorta-displacement.png
+(with --stem S: S-results.md and so on, for scenes/S.toml and scenes/S-nosupport.toml).
 `cargo xtask aorta` runs both scenes and this script into docs/. With --cycles it prints, per
 run of any aorta scene (rigid included), the cycle-to-cycle change, the mean pressure drop from
 the brachiocephalic port to the descending outlet per cycle, how much of the last cycle the
@@ -71,13 +72,15 @@ def volume_mismatch(s):
     return np.max(np.abs(fluid - swept)) / np.max(np.abs(swept))
 
 
-def main(with_run, without_run, out):
+def main(with_run, without_run, out, stem="aorta"):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     runs = {"with support": read_series(with_run), "without support": read_series(without_run)}
-    lines = ["# The thoracic aorta, with and without tissue support", ""]
-    lines += [f"Runs: `{Path(with_run).name}` (scenes/aorta.toml) and `{Path(without_run).name}` (scenes/aorta-nosupport.toml); "
-              f"regenerate with `cargo xtask aorta`. Values over the last complete cycle.", ""]
+    title = "The thoracic aorta" if stem == "aorta" else f"The thoracic aorta ({stem})"
+    lines = [f"# {title}, with and without tissue support", ""]
+    regenerate = "`cargo xtask aorta`" if stem == "aorta" else f"`cargo xtask run` of both scenes, then `python tests/python/aorta_report.py RUN_WITH RUN_WITHOUT docs --stem {stem}`"
+    lines += [f"Runs: `{Path(with_run).name}` (scenes/{stem}.toml) and `{Path(without_run).name}` (scenes/{stem}-nosupport.toml); "
+              f"regenerate with {regenerate}. Values over the last complete cycle.", ""]
     for (label, s), run in zip(runs.items(), [with_run, without_run]):
         summary = json.loads((Path(run) / "summary.json").read_text())
         cs = cycles(s)
@@ -109,7 +112,7 @@ def main(with_run, without_run, out):
             row += [f"{values['with support'][i]:.3e}", f"{values['without support'][i]:.3e}"]
         lines.append("| " + " | ".join(row) + " |")
     lines += ["", "Oscillation: the RMS of the displacement minus its moving average over 1/50 of a cycle.", ""]
-    (out / "aorta-results.md").write_text("\n".join(lines) + "\n")
+    (out / f"{stem}-results.md").write_text("\n".join(lines) + "\n")
 
     fig, axes = plt.subplots(2, 4, figsize=(16, 6), sharex=True)
     for label, s in runs.items():
@@ -125,7 +128,7 @@ def main(with_run, without_run, out):
         a.set_xlabel("time in the last cycle (s)")
     axes[0, 0].legend()
     fig.tight_layout()
-    fig.savefig(out / "aorta-outlets.png", dpi=100)
+    fig.savefig(out / f"{stem}-outlets.png", dpi=100)
 
     fig, axes = plt.subplots(1, 4, figsize=(16, 3.5), sharex=True)
     for label, s in runs.items():
@@ -138,8 +141,8 @@ def main(with_run, without_run, out):
     axes[0].set_ylabel("mean radial displacement (mm)")
     axes[0].legend()
     fig.tight_layout()
-    fig.savefig(out / "aorta-displacement.png", dpi=100)
-    print(f"wrote {out / 'aorta-results.md'}, {out / 'aorta-outlets.png'}, {out / 'aorta-displacement.png'}")
+    fig.savefig(out / f"{stem}-displacement.png", dpi=100)
+    print(f"wrote {out / f'{stem}-results.md'}, {out / f'{stem}-outlets.png'}, {out / f'{stem}-displacement.png'}")
 
 
 def print_cycles(run):
@@ -163,5 +166,7 @@ if __name__ == "__main__":
             print_cycles(run)
     elif len(sys.argv) == 4:
         main(*sys.argv[1:])
+    elif len(sys.argv) == 6 and sys.argv[4] == "--stem":
+        main(*sys.argv[1:4], stem=sys.argv[5])
     else:
         sys.exit(__doc__)
