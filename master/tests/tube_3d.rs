@@ -1,7 +1,8 @@
 //! The pressure-wave tube in 3D (scenes/tube-3d.toml): fluid-3d and solid-membrane through the
 //! master. The wave speed against the band 548–574 cm/s and the 1D model on the same tube (and
-//! on a Gmsh mesh of it, scenes/tube-3d-gmsh.toml), the fluid's volume change against the
-//! wall's swept volume, the supported variant, and the coupling: IQN-ILS against Aitken at Δt = 1e-4 (iterations pinned), explicit coupling
+//! on a Gmsh mesh of it, scenes/tube-3d-gmsh.toml, also read from SimVascular's layout), the
+//! fluid's volume change against the wall's swept volume, the supported variant, and the
+//! coupling: IQN-ILS against Aitken at Δt = 1e-4 (iterations pinned), explicit coupling
 //! diverging, and Robin–Neumann converging without acceleration.
 
 mod common;
@@ -74,6 +75,21 @@ fn the_wave_on_a_gmsh_mesh_travels_as_on_the_swept_tube() {
     assert!(mismatch < 1e-6, "{mismatch}");
     // Measured 892 over 100 steps (the swept tube: 884).
     assert!((850..=940).contains(&total), "IQN-ILS: {total} iterations");
+}
+
+/// The same Gmsh mesh read from SimVascular's mesh-complete layout (scenes/tube-3d-simvascular.toml,
+/// tests/data/simvascular-tube/): the same nodes, faces and numbers, so the same series to the
+/// last digit.
+#[test]
+fn a_simvascular_mesh_complete_folder_runs_as_the_gmsh_file_it_holds() {
+    let (gmsh, simvascular) = (scratch("tube-3d-gmsh-twin"), scratch("tube-3d-simvascular"));
+    for (name, dir) in [("tube-3d-gmsh", &gmsh), ("tube-3d-simvascular", &simvascular)] {
+        let out = run(&scene(name), dir, &[]);
+        assert!(out.status.success(), "{name}: {}", stderr(&out));
+    }
+    let (a, b) = (csv(&gmsh.join("series.csv")), csv(&simvascular.join("series.csv")));
+    assert_eq!(a.0, b.0);
+    assert_eq!(a.1, b.1, "the two runs differ");
 }
 
 /// With the wall velocity of the velocity step extrapolated (second order) instead of lagged,

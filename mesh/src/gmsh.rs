@@ -5,16 +5,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-use crate::tube::{signed_volume, Point};
-
-/// What a `.msh` file holds for the project: nodes, tetrahedra, and the triangles of each
-/// named physical surface (a triangle is in every group its surface is in).
-#[derive(Debug, Clone, PartialEq)]
-pub struct MshMesh {
-    pub nodes: Vec<Point>,
-    pub tets: Vec<[usize; 4]>,
-    pub surfaces: BTreeMap<String, Vec<[usize; 3]>>,
-}
+use crate::imported::TaggedMesh;
 
 /// `(dimension, tag) → name` from the `$PhysicalNames` section.
 fn physical_names(bytes: &[u8], what: &str) -> Result<HashMap<(i32, i32), String>, String> {
@@ -39,8 +30,9 @@ fn find(haystack: &[u8], needle: &[u8]) -> Option<usize> {
     haystack.windows(needle.len()).position(|w| w == needle)
 }
 
-/// Read a `.msh` file's bytes; `what` names it in errors.
-pub fn read_msh(bytes: &[u8], what: &str) -> Result<MshMesh, String> {
+/// Read a `.msh` file's bytes (a triangle is in every named group its surface is in); `what`
+/// names it in errors.
+pub fn read_msh(bytes: &[u8], what: &str) -> Result<TaggedMesh, String> {
     if !bytes.starts_with(b"$MeshFormat") {
         return Err(format!("{what}: not a Gmsh .msh file (it does not start with $MeshFormat)"));
     }
@@ -114,14 +106,5 @@ pub fn read_msh(bytes: &[u8], what: &str) -> Result<MshMesh, String> {
     if tets.is_empty() {
         return Err(format!("{what}: it has no tetrahedra (mesh the volume: gmsh -3)"));
     }
-    // Gmsh's tetrahedra are positively oriented; a file whose are all negative follows the
-    // other convention and is turned, a file with some of each is tangled.
-    let volumes: Vec<f64> = tets.iter().map(|t| signed_volume(&nodes, *t)).collect();
-    let negative = volumes.iter().filter(|&&v| v < 0.0).count();
-    if negative == tets.len() {
-        tets.iter_mut().for_each(|t| t.swap(2, 3));
-    } else if let Some(k) = volumes.iter().position(|&v| !(v > 0.0)) {
-        return Err(format!("{what}: tetrahedron {k} (of {}) is inverted or flat (volume {:e}) while others are not; the mesh is tangled", tets.len(), volumes[k]));
-    }
-    Ok(MshMesh { nodes, tets, surfaces })
+    TaggedMesh { nodes, tets, surfaces }.oriented(what)
 }

@@ -1,16 +1,17 @@
 //! A scene geometry read from a mesh file (`file = "..."` in `[geometry.<name>]`): a Gmsh
-//! `.msh` whose named physical surfaces are the inlet, the outlet, the wall, the end faces of
+//! `.msh` whose named physical surfaces, or a SimVascular `mesh-complete` folder whose face
+//! files (`mesh-surfaces/<face>.vtp`), are the inlet, the outlet, the wall, the end faces of
 //! branch outlets (ports) and, optionally, the wall's regions. An optional centreline gives
 //! probes their sections and regions their arc-length and angle selectors.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use serde::Deserialize;
 
 use crate::geometry::WallRegion;
 use crate::shared::{NamedFaces, Port, PortFaces, SharedMesh};
-use crate::tube::{norm, sub, Centreline, Point};
+use crate::tube::{norm, signed_volume, sub, Centreline, Point};
 use crate::vessel::{Station, VesselMesh};
 
 /// The table of an imported geometry.
@@ -78,6 +79,29 @@ pub struct FileRegion {
     pub angle_to: Option<f64>,
 }
 
+/// What a mesh file holds for the project, whichever its format: nodes, tetrahedra, and the
+/// triangles of each named surface.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaggedMesh {
+    pub nodes: Vec<Point>,
+    pub tets: Vec<[usize; 4]>,
+    pub surfaces: BTreeMap<String, Vec<[usize; 3]>>,
+}
+
+impl TaggedMesh {
+    /// Gmsh's and VTK's tetrahedra are positively oriented; a file whose are all negative
+    /// follows the other convention and is turned, a file with some of each is tangled.
+    pub fn oriented(mut self, what: &str) -> Result<TaggedMesh, String> {
+        let volumes: Vec<f64> = self.tets.iter().map(|t| signed_volume(&self.nodes, *t)).collect();
+        if volumes.iter().all(|&v| v < 0.0) {
+            self.tets.iter_mut().for_each(|t| t.swap(2, 3));
+        } else if let Some(k) = volumes.iter().position(|&v| !(v > 0.0)) {
+            return Err(format!("{what}: tetrahedron {k} (of {}) is inverted or flat (volume {:e}) while others are not; the mesh is tangled", self.tets.len(), volumes[k]));
+        }
+        Ok(self)
+    }
+}
+
 /// Keys that make a geometry table an imported one.
 pub fn is_imported(table: &toml::Table) -> bool {
     table.contains_key("file")
@@ -94,11 +118,14 @@ pub fn import(name: &str, source: &str, g: &FileGeometry, base: &Path) -> Result
     };
     let path = base.join(&g.file);
     let what = path.display().to_string();
-    if path.extension().and_then(|e| e.to_str()) != Some("msh") {
-        return Err(format!("file = '{}': the project reads Gmsh .msh files (version 4.1)", g.file));
-    }
-    let bytes = std::fs::read(&path).map_err(|e| format!("cannot read the mesh file {what}: {e}"))?;
-    let msh = crate::gmsh::read_msh(&bytes, &what)?;
+    let msh = if path.is_dir() || g.file.ends_with(".mesh.vtu") {
+        crate::simvascular::read_mesh_complete(if path.is_dir() { &path } else { path.parent().unwrap_or(Path::new(".")) })?
+    } else if path.extension().and_then(|e| e.to_str()) == Some("msh") {
+        let bytes = std::fs::read(&path).map_err(|e| format!("cannot read the mesh file {what}: {e}"))?;
+        crate::gmsh::read_msh(&bytes, &what)?
+    } else {
+        return Err(format!("file = '{}': the project reads Gmsh .msh files (version 4.1) and SimVascular mesh-complete folders (or their mesh-complete.mesh.vtu)", g.file));
+    };
     // Only the nodes of tetrahedra, in their order.
     let mut renumber = vec![usize::MAX; msh.nodes.len()];
     let mut nodes = Vec::new();
@@ -119,7 +146,7 @@ pub fn import(name: &str, source: &str, g: &FileGeometry, base: &Path) -> Result
     }
     let known = || msh.surfaces.keys().cloned().collect::<Vec<_>>().join(", ");
     let group = |surface: &str| -> Result<Vec<[usize; 3]>, String> {
-        let faces = msh.surfaces.get(surface).ok_or_else(|| format!("{what}: no physical surface '{surface}' (its surfaces: {})", known()))?;
+        let faces = msh.surfaces.get(surface).ok_or_else(|| format!("{what}: no surface '{surface}' (its named surfaces: {})", known()))?;
         faces
             .iter()
             .map(|f| {
@@ -283,7 +310,7 @@ mod tests {
         let cases: Vec<(String, String, &str)> = vec![
             (good.replacen("4.1 0 8", "2.2 0 8", 1), TUBE.into(), ".msh version 2.2; save it as version 4.1"),
             (good.replacen("$PhysicalNames", "$Comments", 1).replacen("$EndPhysicalNames", "$EndComments", 1), TUBE.into(), "it has no named physical groups"),
-            (good.replacen("\"wall\"", "\"walls\"", 1), TUBE.into(), "no physical surface 'wall' (its surfaces: inlet, outlet, walls)"),
+            (good.replacen("\"wall\"", "\"walls\"", 1), TUBE.into(), "no surface 'wall' (its named surfaces: inlet, outlet, walls)"),
             (good[..good.len() / 2].to_string(), TUBE.into(), "cannot read it as .msh 4.1"),
             ("solid cube\n".into(), TUBE.into(), "not a Gmsh .msh file"),
             (good.clone(), TUBE.replace("\"cm\"", "\"inch\""), "units = 'inch': give the file's length unit, one of cm, mm, m"),
