@@ -104,7 +104,7 @@ pub fn read_msh(bytes: &[u8], what: &str) -> Result<TaggedMesh, String> {
         }
     }
     if tets.is_empty() {
-        return Err(format!("{what}: it has no tetrahedra (mesh the volume: gmsh -3)"));
+        return Err(format!("{what}: it has no tetrahedra (mesh the volume, gmsh -3; with physical groups Gmsh saves only their elements, so add a Physical Volume or set Mesh.SaveAll = 1)"));
     }
     TaggedMesh { nodes, tets, surfaces }.oriented(what)
 }

@@ -34,7 +34,8 @@ pub struct FileGeometry {
     pub ports: Vec<FacePort>,
     #[serde(default)]
     pub regions: Vec<FileRegion>,
-    /// Points on the vessel's axis from the inlet, in the file's units.
+    /// Points on the vessel's axis from the inlet's centre to the outlet's, in the file's units
+    /// (arc lengths along it, of regions and probes, are in cm like everything else).
     #[serde(default)]
     pub centreline: Option<Vec<Point>>,
     #[serde(default)]
@@ -118,8 +119,11 @@ pub fn import(name: &str, source: &str, g: &FileGeometry, base: &Path) -> Result
     };
     let path = base.join(&g.file);
     let what = path.display().to_string();
-    let msh = if path.is_dir() || g.file.ends_with(".mesh.vtu") {
-        crate::simvascular::read_mesh_complete(if path.is_dir() { &path } else { path.parent().unwrap_or(Path::new(".")) })?
+    if !path.exists() {
+        return Err(format!("file = '{}': {what} does not exist", g.file));
+    }
+    let msh = if path.is_dir() || g.file.ends_with(".vtu") {
+        crate::simvascular::read_mesh_complete(&if path.is_dir() { path.join("mesh-complete.mesh.vtu") } else { path.clone() })?
     } else if path.extension().and_then(|e| e.to_str()) == Some("msh") {
         let bytes = std::fs::read(&path).map_err(|e| format!("cannot read the mesh file {what}: {e}"))?;
         crate::gmsh::read_msh(&bytes, &what)?
@@ -176,6 +180,18 @@ pub fn import(name: &str, source: &str, g: &FileGeometry, base: &Path) -> Result
         }
         let line = if g.spline { Centreline::spline(&points, 8) } else { Centreline { points } };
         mesh.stations = stations(&mesh, &line);
+        // The centreline runs from the inlet to the outlet: probes at its ends report on
+        // those faces.
+        for (end, faces, st) in [("starts", &mesh.inlet, mesh.stations[0]), ("ends", &mesh.outlet, *mesh.stations.last().expect("two stations at least"))] {
+            let c = mesh.centroid(faces);
+            if norm(sub(c, st.centre)) > st.radius.max(1e-12) {
+                let name = if end == "starts" { &g.inlet } else { &g.outlet };
+                return Err(format!(
+                    "centreline: it {end} at ({:.4}, {:.4}, {:.4}) cm, {:.4} cm from the centre of '{name}' ({:.4}, {:.4}, {:.4}); give it from the inlet to the outlet, in the file's units",
+                    st.centre[0], st.centre[1], st.centre[2], norm(sub(c, st.centre)), c[0], c[1], c[2]
+                ));
+            }
+        }
     }
     let ports = g.ports.iter().map(|p| Ok(Port { name: p.name.clone(), faces: PortFaces::End(group(&p.face)?) })).collect::<Result<Vec<_>, String>>()?;
     // Regions: each wall triangle to the last region that holds it.
@@ -314,10 +330,12 @@ mod tests {
             (good[..good.len() / 2].to_string(), TUBE.into(), "cannot read it as .msh 4.1"),
             ("solid cube\n".into(), TUBE.into(), "not a Gmsh .msh file"),
             (good.clone(), TUBE.replace("\"cm\"", "\"inch\""), "units = 'inch': give the file's length unit, one of cm, mm, m"),
-            (good.clone(), format!("{TUBE}outlet = \"inlet\""), "is in two parts"),
+            (good.clone(), format!("{}outlet = \"inlet\"", TUBE.replace("centreline = [[0.0, 0.0, 0.0], [0.0, 0.0, 5.0]]\n", "")), "is in two parts"),
+            (good.clone(), TUBE.replace("[[0.0, 0.0, 0.0], [0.0, 0.0, 5.0]]", "[[0.0, 0.0, 5.0], [0.0, 0.0, 0.0]]"), "centreline: it starts at (0.0000, 0.0000, 5.0000) cm, 5.0000 cm from the centre of 'inlet'"),
+            (good.clone(), TUBE.replace("gmsh-tube.msh", "no-such.msh"), "no-such.msh does not exist"),
             (good.clone(), format!("{TUBE}regions = [{{ name = \"spine\", faces = [\"inlet\"] }}]"), "region 'spine': surface 'inlet' is not part of the wall (wall)"),
             (good.clone(), TUBE.replace("centreline = [[0.0, 0.0, 0.0], [0.0, 0.0, 5.0]]\n", "regions = [{ name = \"spine\", from = 1.0, to = 2.0 }]"), "the geometry has none"),
-            (good.clone(), TUBE.replace("gmsh-tube.msh", "tube.vtu"), "the project reads Gmsh .msh files"),
+            (good.clone(), TUBE.replace("gmsh-tube.msh", &data().join("README.md").display().to_string()), "the project reads Gmsh .msh files"),
         ];
         // One tetrahedron's last two nodes swapped: the mesh is tangled.
         let lines: Vec<&str> = good.lines().collect();

@@ -118,9 +118,11 @@ impl Section {
             .min_by(|&a, &b| norm(sub(centroid(&polygons[a].1), c)).total_cmp(&norm(sub(centroid(&polygons[b].1), c))))
             .ok_or_else(|| format!("the plane at s = {} (centre {c:?}) does not cut the mesh", station.s))?;
         let keep = root(&mut parent, nearest);
+        // Near a junction the piece runs on into the branch: keep what is within 1.5 radii.
+        let reach = if station.radius > 0.0 { 1.5 * station.radius } else { f64::INFINITY };
         let mut pieces = Vec::new();
         for p in 0..polygons.len() {
-            if root(&mut parent, p) != keep {
+            if root(&mut parent, p) != keep || norm(sub(centroid(&polygons[p].1), c)) > reach {
                 continue;
             }
             let corners = &polygons[p].1;

@@ -19,9 +19,10 @@ fn read(path: &Path) -> Result<vtk_xml::XmlPiece, String> {
     vtk_xml::read(&bytes, &what)
 }
 
-/// Read a `mesh-complete` folder.
-pub fn read_mesh_complete(dir: &Path) -> Result<TaggedMesh, String> {
-    let volume_path = dir.join("mesh-complete.mesh.vtu");
+/// Read a `mesh-complete` folder: its volume `volume` (`mesh-complete.mesh.vtu` there unless
+/// named), its faces from `mesh-surfaces/` beside it.
+pub fn read_mesh_complete(volume_path: &Path) -> Result<TaggedMesh, String> {
+    let dir = volume_path.parent().unwrap_or(Path::new("."));
     let volume_what = volume_path.display().to_string();
     let volume = read(&volume_path)?;
     let cells = volume.cells().map_err(|e| format!("{volume_what}: {e}"))?;

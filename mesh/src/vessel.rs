@@ -195,6 +195,12 @@ impl VesselMesh {
         if let Some(t) = self.wall.iter().position(|t| t.iter().any(|&i| position[i] == usize::MAX)) {
             return Err(format!("wall triangle {t} has a node that is not a wall node"));
         }
+        let mut on_triangle = vec![false; self.wall_nodes.len()];
+        self.wall.iter().flatten().for_each(|&i| on_triangle[position[i]] = true);
+        if let Some(k) = on_triangle.iter().position(|&on| !on) {
+            let x = self.nodes[self.wall_nodes[k]];
+            return Err(format!("wall node {k} at ({:.4}, {:.4}, {:.4}) is on no wall triangle", x[0], x[1], x[2]));
+        }
         // Each tetrahedron face seen once is boundary; its outward orientation is the one
         // the tetrahedron gives it.
         let mut outward: HashMap<[usize; 3], [usize; 3]> = HashMap::with_capacity(self.tets.len());
@@ -218,8 +224,10 @@ impl VesselMesh {
                 }
             }
         }
-        if let Some(f) = outward.values().next() {
-            return Err(format!("{} boundary faces belong to no part (inlet, outlet, wall or an outlet port), for example {f:?}", outward.len()));
+        // The example is the smallest, so that the same mesh always names the same face.
+        if let Some(key) = outward.keys().min() {
+            let at = self.centroid(&[*key]);
+            return Err(format!("{} boundary faces belong to no part (inlet, outlet, wall or an outlet port), for example the face {:?} at ({:.4}, {:.4}, {:.4})", outward.len(), outward[key], at[0], at[1], at[2]));
         }
         // The wall's rings, which the wall's supports stand on: a manifold with one on the
         // inlet.

@@ -78,6 +78,7 @@ pub fn read(bytes: &[u8], what: &str) -> Result<XmlPiece, String> {
     };
     let mut piece = XmlPiece::default();
     let mut section = "";
+    let mut inline_text: &str;
     let mut rest = head;
     while let Some(open) = rest.find('<') {
         let close = rest[open..].find('>').ok_or_else(|| fail("a tag is not closed".into()))? + open;
@@ -90,15 +91,25 @@ pub fn read(bytes: &[u8], what: &str) -> Result<XmlPiece, String> {
             "DataArray" => {
                 let array = attribute(tag, "Name").unwrap_or("").to_string();
                 let kind = attribute(tag, "type").ok_or_else(|| fail(format!("data array '{array}' has no type")))?;
-                let values = if tag.ends_with('/') {
+                // Appended by its format (VTK may give the element children, such as
+                // <InformationKey>, so it need not be self-closing); inline text ends at the first
+                // child.
+                let appended_array = attribute(tag, "format") == Some("appended");
+                if !tag.ends_with('/') {
+                    let end = after.find("</DataArray>").ok_or_else(|| fail(format!("data array '{array}' is not closed")))?;
+                    let text = &after[..end];
+                    inline_text = &text[..text.find('<').unwrap_or(text.len())];
+                    after = &after[end..];
+                } else {
+                    inline_text = "";
+                }
+                let values = if appended_array {
                     let (base64, data) = appended.ok_or_else(|| fail(format!("data array '{array}' is appended, but the file has no <AppendedData>")))?;
                     let offset: usize = attribute(tag, "offset").and_then(|o| o.trim().parse().ok()).ok_or_else(|| fail(format!("data array '{array}' has no offset")))?;
                     let data = data.get(offset..).ok_or_else(|| fail(format!("data array '{array}' starts beyond the file's end")))?;
                     format.appended(data, base64, kind).map_err(|e| fail(format!("data array '{array}': {e}")))?
                 } else {
-                    let end = after.find("</DataArray>").ok_or_else(|| fail(format!("data array '{array}' is not closed")))?;
-                    let text = after[..end].trim();
-                    after = &after[end..];
+                    let text = inline_text.trim();
                     match attribute(tag, "format").unwrap_or("ascii") {
                         "ascii" => text.split_whitespace().map(|x| x.parse::<f64>()).collect::<Result<Vec<_>, _>>().map_err(|e| fail(format!("data array '{array}': {e}")))?,
                         "binary" => format.inline(text, kind).map_err(|e| fail(format!("data array '{array}': {e}")))?,
@@ -171,14 +182,17 @@ impl Format {
         }
         let blocks = self.header_word(header, 0)?;
         let (size, last) = (self.header_word(header, 1)?, self.header_word(header, 2)?);
-        let mut out = Vec::with_capacity(blocks * size);
+        // No capacity from the header's words: a damaged one would ask for gigabytes.
+        let mut out = Vec::new();
         let mut at = 0;
         for k in 0..blocks {
             let length = self.header_word(header, 3 + k)?;
             let block = data.get(at..at + length).ok_or("the compressed data ends early")?;
             let expected = if k + 1 == blocks && last != 0 { last } else { size };
             let before = out.len();
-            flate2::read::ZlibDecoder::new(block).read_to_end(&mut out).map_err(|e| format!("cannot decompress: {e}"))?;
+            // At most one byte more than the block should hold, so a damaged block cannot inflate
+            // without bound.
+            flate2::read::ZlibDecoder::new(block).take(expected as u64 + 1).read_to_end(&mut out).map_err(|e| format!("cannot decompress: {e}"))?;
             if out.len() - before != expected {
                 return Err(format!("block {k} decompressed to {} bytes, not {expected}", out.len() - before));
             }
@@ -300,5 +314,39 @@ mod tests {
         assert!(e.contains("only zlib"), "{e}");
         let e = read(b"solid cube", "cube.stl").unwrap_err();
         assert!(e.contains("cube.stl: not a VTK XML file"), "{e}");
+    }
+
+    /// Poly data whose `GlobalNodeID` and a second array are appended: `encoding` raw or base64,
+    /// `header` UInt32 or UInt64, the first array with a child element as ParaView writes it.
+    fn appended(encoding: &str, header: &str, data: &[u8], second: usize) -> Vec<u8> {
+        let head = format!(
+            "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"{header}\">\n<PolyData>\n<Piece NumberOfPoints=\"4\" NumberOfPolys=\"2\">\n\
+             <PointData><DataArray type=\"Int32\" Name=\"GlobalNodeID\" format=\"appended\" offset=\"0\"><InformationKey name=\"L2_NORM_RANGE\"/></DataArray>\
+             <DataArray type=\"Int32\" Name=\"Second\" format=\"appended\" offset=\"{second}\"/></PointData>\n\
+             <Points><DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"ascii\">0 0 0 1 0 0 1 1 0 0 1 0</DataArray></Points>\n\
+             <Polys><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">0 1 2 0 2 3</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">3 6</DataArray></Polys>\n\
+             </Piece>\n</PolyData>\n<AppendedData encoding=\"{encoding}\">\n_"
+        );
+        [head.as_bytes(), data, b"\n</AppendedData>\n</VTKFile>\n"].concat()
+    }
+
+    #[test]
+    fn appended_arrays_raw_or_base64_with_either_header_read_where_their_offsets_say() {
+        let ids: Vec<u8> = [7i32, 8, 9, 10].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let other: Vec<u8> = [1i32, 2, 3, 4].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let check = |bytes: Vec<u8>, what: &str| {
+            let piece = read(&bytes, what).unwrap();
+            assert_eq!(piece.point_data["GlobalNodeID"], vec![7.0, 8.0, 9.0, 10.0], "{what}");
+            assert_eq!(piece.point_data["Second"], vec![1.0, 2.0, 3.0, 4.0], "{what}");
+        };
+        // Raw, 64-bit sizes.
+        let size = (ids.len() as u64).to_le_bytes();
+        let first = [&size[..], &ids].concat();
+        check(appended("raw", "UInt64", &[&first[..], &size, &other].concat(), first.len()), "raw64.vtp");
+        // Base64, 32-bit sizes, each array's header and data encoded apart.
+        let size = (ids.len() as u32).to_le_bytes();
+        let first = format!("{}{}", b64(&size), b64(&ids));
+        let data = format!("{first}{}{}", b64(&size), b64(&other));
+        check(appended("base64", "UInt32", data.as_bytes(), first.len()), "base64.vtp");
     }
 }
