@@ -2,7 +2,7 @@
 and scenes/aorta-nosupport.toml): pressures and flows at each outlet, the cycle-to-cycle change,
 the wall displacement per region (peak, RMS, oscillation), and two plots.
 
-    python aorta_report.py RUN_WITH RUN_WITHOUT OUT_DIR [--stem aorta-branched]
+    python aorta_report.py RUN_WITH RUN_WITHOUT OUT_DIR [--stem aorta-ports]
     python aorta_report.py --cycles RUN [RUN ...]
 
 writes OUT_DIR/aorta-results.md (tables), OUT_DIR/aorta-outlets.png and OUT_DIR/aorta-displacement.png

@@ -7,7 +7,7 @@ IQN-ILS, the scene's own Δt on every mesh):
 - the same tube driven by a raised-cosine pulse of the same amplitude and duration (no jump:
   the pressure-wave benchmark's rectangular pulse has a front that no mesh resolves), r = 5
   to 14;
-- the thoracic aorta with support, scenes/aorta.toml over its first 250 ms (the window of the
+- the thoracic aorta with support, scenes/aorta-ports.toml over its first 250 ms (the window of the
   speed-versus-accuracy chart), (4r, r, 16r), r = 3 to 12 (1.8k to 111k nodes).
 
 For each mesh: the series the chart compares (speed_accuracy.py), a few scalars, and the

@@ -48,3 +48,17 @@ def scene_with_mesh(folder, scene, label, mesh):
     path = Path(folder) / f"{Path(scene).stem}-{label.split()[0]}.toml"
     path.write_text(text)
     return path
+
+
+def scene_with_gmsh_args(folder, scene, label, args):
+    """scenes/`scene`, whose geometry Gmsh makes at packaging, with its `gmsh_args` replaced by
+    `args` (a TOML array) and its script's path made absolute, written into `folder` under its
+    own file name (so that it is packaged apart)."""
+    text = (ROOT / "scenes" / scene).read_text()
+    text, count = re.subn(r'^gmsh = "\.\./', f'gmsh = "{ROOT}/', text, flags=re.M)
+    assert count == 1, f"scenes/{scene}: {count} lines 'gmsh = \"../...\"' (one [geometry.*] table made by Gmsh expected)"
+    text, count = re.subn(r"^gmsh_args = .*$", f"gmsh_args = {args}", text, flags=re.M)
+    assert count == 1, f"scenes/{scene}: {count} lines 'gmsh_args = [...]'"
+    path = Path(folder) / f"{Path(scene).stem}-{label.split()[0]}.toml"
+    path.write_text(text)
+    return path

@@ -72,7 +72,7 @@ TUBE = Geometry(
 AORTA_STEP = 60.0 / 67.0 / 1000.0
 
 AORTA = Geometry(
-    "the thoracic aorta (with support)", "aorta-1d.toml", "aorta.toml",
+    "the thoracic aorta (with support)", "aorta-1d.toml", "aorta-ports.toml",
     {"coarse (the CI mesh)": (12, 3, 48), "medium": (16, 4, 64), "fine": (20, 5, 80)}, 279 * AORTA_STEP,
     ["components.wall.config.probes=[18.7]", f"components.wall.config.probe_angles={RING_ANGLES}",
      'output.variables=["outlet4.pressure", "fluid.port1.flow", "fluid.outlet.flow"' + "".join(f', "wall.probe[{k + 1}].displacement"' for k in range(len(RING_ANGLES))) + "]"],

@@ -1,6 +1,6 @@
-"""The aorta scenes through the master at a coarse CI resolution (12 × 3 × 48, 1813 fluid
-nodes; the scenes' own mesh is the main job's, 14k nodes): three cycles each with tissue
-support and heart motion and without. The fluid's volume change balances
+"""The aorta scenes (scenes/aorta.toml, the branched aorta Gmsh meshes at packaging) through
+the master on a coarse CI mesh (2283 nodes; the scenes' own is the main job's, 7592): three
+cycles each with tissue support and heart motion and without. The fluid's volume change balances
 the wall's swept volume, the outlet pressures tend to periodicity, the outflow splits between
 the four outlets, support holds the spine region, and the report command writes its files."""
 
@@ -14,11 +14,11 @@ import pytest
 
 from aorta_report import PERIOD, RESISTANCES, change, cycles
 from conftest import ROOT
-from run_output import read_series, scene_with_mesh
+from run_output import read_series, scene_with_gmsh_args
 
 
-# The CI mesh: (around, rings, along) of the scenes' geometry.
-CI_MESH = (12, 3, 48)
+# The CI mesh: Gmsh's element size and elements around a vessel (the scenes' own: 0.45 and 20).
+CI_GMSH_ARGS = '["--size", "0.8", "--per-circle", "12"]'
 
 
 @pytest.fixture(scope="module")
@@ -29,7 +29,7 @@ def runs(tmp_path_factory):
     out = tmp_path_factory.mktemp("aorta")
     jobs = {}
     for name, count in [("aorta", 3), ("aorta-nosupport", 3)]:
-        scene = scene_with_mesh(out, f"{name}.toml", "ci", CI_MESH)
+        scene = scene_with_gmsh_args(out, f"{name}.toml", "ci", CI_GMSH_ARGS)
         args = ["cargo", "xtask", "run", str(scene), "--out", str(out / name), "--quiet", "--set", f"time.stop={count * PERIOD}"]
         # Wall snapshots at the supported scene's times, for the regional wall distance.
         args += ["--set", f"components.wall.parameters.snapshot_interval={PERIOD / 20!r}"]
@@ -66,7 +66,7 @@ def test_the_aorta_tends_to_a_periodic_state_and_splits_the_flow_as_its_windkess
     changes = [change(s, cs[k], cs[k + 1]) / 100 for k in range(2)]
     print(f"{name}: cycle-to-cycle change of the outlet pressures {changes[0]:.3%} then {changes[1]:.3%}")
     assert changes[1] < changes[0]
-    # Measured 1.2% then 0.23% with support, 1.75% then 0.72% without.
+    # Measured on the CI mesh: 0.67% then 0.036% with support, 1.62% then 0.80% without.
     assert changes[1] < 0.01
     last = list(cs[2])
     flows = np.array([np.mean(s[f][last]) for f in ["fluid.port1.flow", "fluid.port2.flow", "fluid.port3.flow", "fluid.outlet.flow"]])
@@ -75,7 +75,7 @@ def test_the_aorta_tends_to_a_periodic_state_and_splits_the_flow_as_its_windkess
     print(f"{name}, third cycle: inflow {inflow:.2f} mL/s, outflows {np.round(flows, 2)} (shares {np.round(flows / flows.sum(), 4)}, "
           f"closed form {np.round(conductances / conductances.sum(), 4)})")
     assert abs(flows.sum() / inflow - 1) < 0.01
-    # Measured within 0.2% of the closed form in both runs.
+    # Measured within 0.6% of the closed form in both runs (the left subclavian; the others 0.3%).
     assert flows / flows.sum() == pytest.approx(conductances / conductances.sum(), rel=0.01)
 
 

@@ -64,8 +64,8 @@ enum Task {
     /// to fine, each coupling scheme) against the mesh study's finest runs:
     /// docs/speed-accuracy.{md,png,json}, about 12 minutes.
     Chart,
-    /// Run scenes/aorta.toml and scenes/aorta-nosupport.toml (3 cycles each, about 5 minutes
-    /// each on 2 cores) into runs/, then write docs/aorta-results.md and its plots.
+    /// Run scenes/aorta.toml and scenes/aorta-nosupport.toml (the branched aorta, 3 cycles each,
+    /// about 4 minutes each on 2 cores) into runs/, then write docs/aorta-results.md and its plots.
     Aorta {
         /// Only write the report, from the runs already in runs/.
         #[arg(long)]
