@@ -54,6 +54,11 @@ pub fn read_msh(bytes: &[u8], what: &str) -> Result<TaggedMesh, String> {
         let named = s.physical_tags.iter().filter_map(|t| names.get(&(2, t.abs())).cloned());
         groups.entry(s.tag).or_default().extend(named);
     }
+    let mut volume_groups: HashMap<i32, Vec<String>> = HashMap::new();
+    for v in &entities.volumes {
+        let named = v.physical_tags.iter().filter_map(|t| names.get(&(3, t.abs())).cloned());
+        volume_groups.entry(v.tag).or_default().extend(named);
+    }
     // Node tags to positions. mshio keeps a block's tags only when the section's tags are
     // sparse; dense tags run from the smallest in file order, as Gmsh writes them (a file
     // numbered otherwise shows up as inverted or flat elements in the checks below).
@@ -78,10 +83,14 @@ pub fn read_msh(bytes: &[u8], what: &str) -> Result<TaggedMesh, String> {
     let index = |tag: u64| position.get(&tag).copied().ok_or_else(|| format!("{what}: an element names node {tag}, which $Nodes does not have"));
     let mut tets = Vec::new();
     let mut surfaces: BTreeMap<String, Vec<[usize; 3]>> = BTreeMap::new();
+    let mut volumes: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     for block in &elements.element_blocks {
         use mshio::ElementType as E;
         match (block.entity_dim, block.element_type) {
             (3, E::Tet4) => {
+                for name in volume_groups.get(&block.entity_tag).into_iter().flatten() {
+                    volumes.entry(name.clone()).or_default().extend(tets.len()..tets.len() + block.elements.len());
+                }
                 for e in &block.elements {
                     tets.push([index(e.nodes[0])?, index(e.nodes[1])?, index(e.nodes[2])?, index(e.nodes[3])?]);
                 }
@@ -106,5 +115,5 @@ pub fn read_msh(bytes: &[u8], what: &str) -> Result<TaggedMesh, String> {
     if tets.is_empty() {
         return Err(format!("{what}: it has no tetrahedra (mesh the volume, gmsh -3; with physical groups Gmsh saves only their elements, so add a Physical Volume or set Mesh.SaveAll = 1)"));
     }
-    TaggedMesh { nodes, tets, surfaces }.oriented(what)
+    TaggedMesh { nodes, tets, surfaces, volumes }.oriented(what)
 }

@@ -40,6 +40,9 @@ pub struct FileGeometry {
     pub centreline: Option<Vec<Point>>,
     #[serde(default)]
     pub spline: bool,
+    /// The blood's volume, when the file has several (a Gmsh physical volume).
+    #[serde(default)]
+    pub volume: Option<String>,
     /// How the file was made when packaging made it (`cargo xtask` runs the script): kept
     /// in the table, and so in the mesh's source, but not read here.
     #[serde(default)]
@@ -80,13 +83,14 @@ pub struct FileRegion {
     pub angle_to: Option<f64>,
 }
 
-/// What a mesh file holds for the project, whichever its format: nodes, tetrahedra, and the
-/// triangles of each named surface.
+/// What a mesh file holds for the project, whichever its format: nodes, tetrahedra, the
+/// triangles of each named surface, and the tetrahedra (indices) of each named volume.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaggedMesh {
     pub nodes: Vec<Point>,
     pub tets: Vec<[usize; 4]>,
     pub surfaces: BTreeMap<String, Vec<[usize; 3]>>,
+    pub volumes: BTreeMap<String, Vec<usize>>,
 }
 
 impl TaggedMesh {
@@ -130,14 +134,24 @@ pub fn import(name: &str, source: &str, g: &FileGeometry, base: &Path) -> Result
     } else {
         return Err(format!("file = '{}': the project reads Gmsh .msh files (version 4.1) and SimVascular mesh-complete folders (or their mesh-complete.mesh.vtu)", g.file));
     };
-    // Only the nodes of tetrahedra, in their order.
+    // The blood's tetrahedra: the named volume's, or all when the file has one volume.
+    let tets: Vec<[usize; 4]> = match (&g.volume, msh.volumes.len()) {
+        (Some(v), _) => {
+            let known = msh.volumes.keys().cloned().collect::<Vec<_>>().join(", ");
+            let chosen = msh.volumes.get(v).ok_or_else(|| format!("{what}: no volume '{v}' (its named volumes: {})", if known.is_empty() { "none".into() } else { known }))?;
+            chosen.iter().map(|&k| msh.tets[k]).collect()
+        }
+        (None, 0 | 1) => msh.tets.clone(),
+        (None, _) => return Err(format!("{what}: it has several volumes ({}); name the blood's, volume = \"<name>\"", msh.volumes.keys().cloned().collect::<Vec<_>>().join(", "))),
+    };
+    // Only the nodes of those tetrahedra, in their order.
     let mut renumber = vec![usize::MAX; msh.nodes.len()];
     let mut nodes = Vec::new();
-    for i in msh.tets.iter().flatten().copied().collect::<std::collections::BTreeSet<_>>() {
+    for i in tets.iter().flatten().copied().collect::<std::collections::BTreeSet<_>>() {
         renumber[i] = nodes.len();
         nodes.push(msh.nodes[i].map(|x| x * scale));
     }
-    let tets: Vec<[usize; 4]> = msh.tets.iter().map(|t| t.map(|i| renumber[i])).collect();
+    let tets: Vec<[usize; 4]> = tets.iter().map(|t| t.map(|i| renumber[i])).collect();
     // Each boundary face as its tetrahedron orients it: out of the blood.
     let mut outward: HashMap<[usize; 3], [usize; 3]> = HashMap::new();
     for t in &tets {
@@ -312,6 +326,23 @@ mod tests {
         let (middle, back) = (&with.regions[0].triangles, &with.regions[1].triangles);
         let share = |t: &[usize]| m.area(&t.iter().map(|&k| m.wall[k]).collect::<Vec<_>>()) / m.area(&m.wall);
         assert!((share(middle) + share(back) - 0.6).abs() < 0.03 && (share(back) - 0.2 / 6.0).abs() < 0.01, "{} {}", share(middle), share(back));
+    }
+
+    #[test]
+    fn a_file_with_blood_and_tissue_takes_the_named_volume_and_quadratic_elements_are_refused() {
+        // tests/data/gmsh-tube-tissue.msh: the tube in a 0.2 cm shell of tissue that shares its
+        // wall (mesh/gmsh/tube.py --size 0.3 --tissue 0.2).
+        let blood = import_text("file = \"gmsh-tube-tissue.msh\"\nunits = \"cm\"\nvolume = \"blood\"", &data()).unwrap();
+        let m = &blood.mesh;
+        assert_eq!((m.nodes.len(), m.tets.len(), m.wall_nodes.len()), (279, 823, 227));
+        assert!((m.volume() / (std::f64::consts::PI * 0.25 * 5.0) - 1.0).abs() < 0.05, "{}", m.volume());
+        let e = import_text("file = \"gmsh-tube-tissue.msh\"\nunits = \"cm\"", &data()).unwrap_err();
+        assert!(e.contains("it has several volumes (blood, tissue); name the blood's, volume = \"<name>\""), "{e}");
+        let e = import_text("file = \"gmsh-tube-tissue.msh\"\nunits = \"cm\"\nvolume = \"bone\"", &data()).unwrap_err();
+        assert!(e.contains("no volume 'bone' (its named volumes: blood, tissue)"), "{e}");
+        // tests/data/gmsh-tube-order2.msh (tube.py --size 0.6 --order 2).
+        let e = import_text("file = \"gmsh-tube-order2.msh\"\nunits = \"cm\"", &data()).unwrap_err();
+        assert!(e.contains("elements of type Tri6") && e.contains("the project takes linear tetrahedra and triangles only"), "{e}");
     }
 
     #[test]

@@ -27,7 +27,7 @@ pub const HASH_VARIABLE: &str = "mesh.hash";
 pub const HASH_DESCRIPTION: &str = "Hash of the mesh this FMU was packaged with (resources/geometry/); the master couples vectors on it only between FMUs of one mesh";
 
 /// Keys of a scene's geometry table: in a component's config they are a mistake to explain.
-const GEOMETRY_KEYS: [&str; 15] = ["radius", "length", "bend_radius", "centreline", "spline", "around", "rings", "along", "wall_layer", "ports", "regions", "file", "units", "gmsh", "gmsh_args"];
+const GEOMETRY_KEYS: [&str; 16] = ["radius", "length", "bend_radius", "centreline", "spline", "around", "rings", "along", "wall_layer", "ports", "regions", "file", "units", "volume", "gmsh", "gmsh_args"];
 
 /// A named set of wall triangles (indices into `mesh.wall`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -72,7 +72,7 @@ pub fn read_mesh_complete(volume_path: &Path) -> Result<TaggedMesh, String> {
         return Err(format!("{}: no face files (<face>.vtp)", faces_dir.display()));
     }
     let tets = cells.into_iter().map(|c| [c[0], c[1], c[2], c[3]]).collect();
-    TaggedMesh { nodes: volume.points, tets, surfaces }.oriented(&volume_what)
+    TaggedMesh { nodes: volume.points, tets, surfaces, volumes: BTreeMap::new() }.oriented(&volume_what)
 }
 
 #[cfg(test)]
