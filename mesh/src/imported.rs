@@ -12,7 +12,7 @@ use serde::Deserialize;
 use crate::geometry::WallRegion;
 use crate::shared::{NamedFaces, Port, PortFaces, SharedMesh};
 use crate::tube::{norm, signed_volume, sub, Centreline, Point};
-use crate::vessel::{Station, VesselMesh};
+use crate::vessel::{boundary_faces, sorted, Station, VesselMesh};
 
 /// The table of an imported geometry.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -153,15 +153,7 @@ pub fn import(name: &str, source: &str, g: &FileGeometry, base: &Path) -> Result
     }
     let tets: Vec<[usize; 4]> = tets.iter().map(|t| t.map(|i| renumber[i])).collect();
     // Each boundary face as its tetrahedron orients it: out of the blood.
-    let mut outward: HashMap<[usize; 3], [usize; 3]> = HashMap::new();
-    for t in &tets {
-        for f in [[t[1], t[2], t[3]], [t[0], t[3], t[2]], [t[0], t[1], t[3]], [t[0], t[2], t[1]]] {
-            let key = sorted(f);
-            if outward.remove(&key).is_none() {
-                outward.insert(key, f);
-            }
-        }
-    }
+    let outward = boundary_faces(&tets);
     let known = || msh.surfaces.keys().cloned().collect::<Vec<_>>().join(", ");
     let group = |surface: &str| -> Result<Vec<[usize; 3]>, String> {
         let faces = msh.surfaces.get(surface).ok_or_else(|| format!("{what}: no surface '{surface}' (its named surfaces: {})", known()))?;
@@ -242,11 +234,6 @@ pub fn import(name: &str, source: &str, g: &FileGeometry, base: &Path) -> Result
         return Err(format!("region '{}' holds no wall triangle (later regions take precedence)", r.name));
     }
     SharedMesh::new(name, source, mesh, ports, regions).map_err(|e| format!("{what}: {e}"))
-}
-
-fn sorted(mut f: [usize; 3]) -> [usize; 3] {
-    f.sort_unstable();
-    f
 }
 
 /// Stations along `line`, about one per wall node spacing, in rotation-minimizing frames;

@@ -203,15 +203,7 @@ impl VesselMesh {
         }
         // Each tetrahedron face seen once is boundary; its outward orientation is the one
         // the tetrahedron gives it.
-        let mut outward: HashMap<[usize; 3], [usize; 3]> = HashMap::with_capacity(self.tets.len());
-        for t in &self.tets {
-            for f in [[t[1], t[2], t[3]], [t[0], t[3], t[2]], [t[0], t[1], t[3]], [t[0], t[2], t[1]]] {
-                let key = sorted(f);
-                if outward.remove(&key).is_none() {
-                    outward.insert(key, f);
-                }
-            }
-        }
+        let mut outward = boundary_faces(&self.tets);
         let parts = [("inlet", &self.inlet[..]), ("outlet", &self.outlet[..]), ("wall", &self.wall[..])];
         let named = parts.into_iter().map(|(p, f)| (p.to_string(), f)).chain(ends.iter().enumerate().map(|(k, f)| (format!("end {}", k + 1), *f)));
         for (part, triangles) in named {
@@ -235,9 +227,24 @@ impl VesselMesh {
     }
 }
 
-fn sorted(mut f: [usize; 3]) -> [usize; 3] {
+pub(crate) fn sorted(mut f: [usize; 3]) -> [usize; 3] {
     f.sort_unstable();
     f
+}
+
+/// The boundary faces of positively oriented tetrahedra (a face that only one of them has),
+/// by their sorted nodes, each as its tetrahedron orients it: facing out.
+pub fn boundary_faces(tets: &[[usize; 4]]) -> HashMap<[usize; 3], [usize; 3]> {
+    let mut outward = HashMap::with_capacity(tets.len());
+    for t in tets {
+        for f in [[t[1], t[2], t[3]], [t[0], t[3], t[2]], [t[0], t[1], t[3]], [t[0], t[2], t[1]]] {
+            let key = sorted(f);
+            if outward.remove(&key).is_none() {
+                outward.insert(key, f);
+            }
+        }
+    }
+    outward
 }
 
 /// The boundary loops of a triangulated surface: its edges used by one triangle, in the
