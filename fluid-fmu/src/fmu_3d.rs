@@ -381,10 +381,10 @@ impl Model for Fluid3dFmu {
             // nearest station's centre, along that station's tangent.
             let (q, q_rate) = (io.get(flow), io.get(flow_rate));
             let on_wall = mesh.wall_position();
-            for (i, x) in mesh.nodes.iter().enumerate().filter(|(i, _)| on_wall[*i] == usize::MAX) {
-                let distance = |c: Point| ((x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2) + (x[2] - c[2]).powi(2)).sqrt();
-                let Some(st) = mesh.stations.iter().min_by(|a, b| distance(a.centre).total_cmp(&distance(b.centre))) else { break };
-                let r = distance(st.centre) / inlet.radius();
+            for (i, &x) in mesh.nodes.iter().enumerate().filter(|(i, _)| on_wall[*i] == usize::MAX) {
+                let Some(k) = mesh.nearest_station_to(x) else { break };
+                let st = mesh.stations[k];
+                let r = ((x[0] - st.centre[0]).powi(2) + (x[1] - st.centre[1]).powi(2) + (x[2] - st.centre[2]).powi(2)).sqrt() / inlet.radius();
                 ns.state.u[i] = st.tangent.map(|d| d * inlet.speed_at(r, q, q_rate));
             }
         }

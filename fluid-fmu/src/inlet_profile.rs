@@ -112,11 +112,6 @@ impl InletProfile {
         self.combine(self.steady[k], self.oscillating[k], q, q_rate)
     }
 
-    /// Speeds along the inward normal on `nodes`.
-    pub fn speeds(&self, q: f64, q_rate: f64) -> Vec<f64> {
-        (0..self.nodes.len()).map(|k| self.speed(k, q, q_rate)).collect()
-    }
-
     /// Velocities on `nodes` for the flow q with time derivative q_rate, into `out`.
     pub fn velocities(&self, q: f64, q_rate: f64, out: &mut [Point]) {
         for (k, o) in out.iter_mut().enumerate() {

@@ -246,7 +246,7 @@ fn stations(mesh: &VesselMesh, line: &Centreline) -> Vec<Station> {
     let mut stations: Vec<Station> = line.frames(count).into_iter().map(|(s, centre, tangent, normal)| Station { centre, tangent, normal, s, radius: 0.0 }).collect();
     let mut distances: Vec<Vec<f64>> = vec![Vec::new(); stations.len()];
     for x in mesh.wall_points() {
-        let k = (0..stations.len()).min_by(|&a, &b| norm(sub(x, stations[a].centre)).total_cmp(&norm(sub(x, stations[b].centre)))).expect("stations");
+        let k = crate::vessel::nearest_centre(&stations, x).expect("stations");
         let r = sub(x, stations[k].centre);
         let along = crate::tube::dot(r, stations[k].tangent);
         distances[k].push((norm(r).powi(2) - along * along).max(0.0).sqrt());

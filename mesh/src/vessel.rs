@@ -72,6 +72,11 @@ impl VesselMesh {
         sum.map(|x| x / area)
     }
 
+    /// The station whose centre is nearest to `x` (None without a centreline).
+    pub fn nearest_station_to(&self, x: Point) -> Option<usize> {
+        nearest_centre(&self.stations, x)
+    }
+
     /// The station nearest arc length s (None without a centreline).
     pub fn nearest_station(&self, s: f64) -> Option<usize> {
         (0..self.stations.len()).min_by(|&a, &b| (self.stations[a].s - s).abs().total_cmp(&(self.stations[b].s - s).abs()))
@@ -112,7 +117,7 @@ impl VesselMesh {
     /// seen along its tangent) of a point, measured from its nearest station; None without a
     /// centreline.
     pub fn coordinates(&self, x: Point) -> Option<(f64, f64)> {
-        let st = self.stations.iter().min_by(|a, b| norm(sub(x, a.centre)).total_cmp(&norm(sub(x, b.centre))))?;
+        let st = self.stations[self.nearest_station_to(x)?];
         let r = sub(x, st.centre);
         let angle = dot(r, cross(st.tangent, st.normal)).atan2(dot(r, st.normal)).rem_euclid(2.0 * std::f64::consts::PI);
         // Rounding below 0 would wrap to 2π.
@@ -145,22 +150,23 @@ impl VesselMesh {
     /// The tetrahedron that holds `point`, with the point's barycentric coordinates (the one
     /// it is deepest in; None if it is outside every one by more than rounding).
     pub fn locate(&self, point: Point) -> Option<(usize, [f64; 4])> {
-        let mut best: Option<(usize, [f64; 4])> = None;
+        let volume = |p: [Point; 4]| dot(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))) / 6.0;
+        // Barycentric coordinate j: the volume with corner j moved to the point, over the whole.
+        let mut best: Option<(usize, [f64; 4], f64)> = None;
         for (k, t) in self.tets.iter().enumerate() {
-            let v = signed_volume(&self.nodes, *t);
+            let corners = t.map(|i| self.nodes[i]);
+            let v = volume(corners);
             let w: [f64; 4] = [0, 1, 2, 3].map(|j| {
-                let mut s = *t;
-                s[j] = usize::MAX;
-                let at = |i: usize| if i == usize::MAX { point } else { self.nodes[i] };
-                let (a, b, c, d) = (at(s[0]), at(s[1]), at(s[2]), at(s[3]));
-                dot(sub(b, a), cross(sub(c, a), sub(d, a))) / 6.0 / v
+                let mut p = corners;
+                p[j] = point;
+                volume(p) / v
             });
             let depth = w.iter().copied().fold(f64::INFINITY, f64::min);
-            if best.is_none_or(|(_, b)| depth > b.iter().copied().fold(f64::INFINITY, f64::min)) {
-                best = Some((k, w));
+            if best.is_none_or(|(_, _, d)| depth > d) {
+                best = Some((k, w, depth));
             }
         }
-        best.filter(|(_, w)| w.iter().all(|&x| x > -1e-9))
+        best.filter(|&(_, _, depth)| depth > -1e-9).map(|(k, w, _)| (k, w))
     }
 
     /// What every component may rely on: indices in range, tetrahedra the right way round,
@@ -225,6 +231,11 @@ impl VesselMesh {
         // inlet.
         self.wall_rings().map(|_| ())
     }
+}
+
+/// Of some stations, the one whose centre is nearest to `x` (the first of equals).
+pub fn nearest_centre(stations: &[Station], x: Point) -> Option<usize> {
+    (0..stations.len()).min_by(|&a, &b| norm(sub(x, stations[a].centre)).total_cmp(&norm(sub(x, stations[b].centre))))
 }
 
 pub(crate) fn sorted(mut f: [usize; 3]) -> [usize; 3] {

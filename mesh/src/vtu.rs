@@ -74,10 +74,11 @@ pub fn to_string(nodes: &[Point], cells: Cells, point_data: &[Field], cell_data:
 /// The wall surface in the shared node order, with each node's arc length and angle where
 /// the mesh has a centreline: the interface mesh that the fluid and wall `.fmu` files carry.
 pub fn wall_mesh(mesh: &crate::vessel::VesselMesh) -> String {
-    let coordinates: Option<Vec<(f64, f64)>> = mesh.wall_points().into_iter().map(|x| mesh.coordinates(x)).collect();
+    let points = mesh.wall_points();
+    let coordinates: Option<Vec<(f64, f64)>> = points.iter().map(|&x| mesh.coordinates(x)).collect();
     let (s, angle): (Vec<f64>, Vec<f64>) = coordinates.unwrap_or_default().into_iter().unzip();
     let fields = [Field { name: "arc_length", components: 1, values: &s }, Field { name: "angle", components: 1, values: &angle }];
-    to_string(&mesh.wall_points(), Cells::Triangles(&mesh.wall_surface()), if s.is_empty() { &[] } else { &fields }, &[])
+    to_string(&points, Cells::Triangles(&mesh.wall_surface()), if s.is_empty() { &[] } else { &fields }, &[])
 }
 
 /// When a time-stepped component writes VTU snapshots: every `interval` of time into a folder,
