@@ -332,7 +332,12 @@ pub fn apply_overrides(text: &str, overrides: &[String], path: &Path) -> Result<
         let (key, raw) = o.split_once('=').ok_or_else(|| err(format!("--set '{o}': expected key=value, for example coupling.acceleration=aitken")))?;
         // A TOML value if it parses as one (number, boolean, quoted string, array), else a bare string.
         let value: toml_edit::Value = raw.trim().parse().unwrap_or_else(|_| toml_edit::Value::from(raw.trim()));
-        let parts: Vec<&str> = key.trim().split('.').collect();
+        // A dotted TOML key: a part holding dots or brackets is quoted, as in the scene file
+        // (components.wall.parameters."region[1].k_s").
+        let keys = toml_edit::Key::parse(key.trim()).map_err(|_| {
+            err(format!("--set '{o}': '{}' is not a dotted key; quote a part that holds dots or brackets, for example --set 'components.wall.parameters.\"region[1].k_s\"=1e4'", key.trim()))
+        })?;
+        let parts: Vec<&str> = keys.iter().map(|k| k.get()).collect();
         let mut item = doc.as_item_mut();
         for (i, part) in parts.iter().enumerate() {
             let last = i + 1 == parts.len();
@@ -448,6 +453,18 @@ fmu = "rcr"
         assert_eq!(text.lines().position(|l| l.starts_with("step")), MINIMAL.lines().position(|l| l.starts_with("step")));
         let e = apply_overrides(MINIMAL, &["time".into()], Path::new("x")).unwrap_err();
         assert!(e.message.contains("expected key=value"));
+    }
+
+    #[test]
+    fn an_override_reaches_a_quoted_key_with_dots_and_brackets() {
+        let scene = "[components.wall]\nparameters = { h = 0.2, \"region[1].k_s\" = 1e3 }\n";
+        let text = apply_overrides(scene, &["components.wall.parameters.\"region[1].k_s\"=2.5e6".into()], Path::new("x")).unwrap();
+        let doc: toml::Table = toml::from_str(&text).unwrap();
+        let parameters = &doc["components"]["wall"]["parameters"];
+        assert_eq!(parameters["region[1].k_s"].as_float(), Some(2.5e6));
+        assert_eq!(parameters["h"].as_float(), Some(0.2));
+        let e = apply_overrides(scene, &["components.wall.parameters.region[1].k_s=1".into()], Path::new("x")).unwrap_err();
+        assert!(e.message.contains("quote a part that holds dots or brackets"), "{e}");
     }
 
     #[test]

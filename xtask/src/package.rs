@@ -118,7 +118,9 @@ pub fn package_scene(scene: &Path, overrides: &[String]) -> Result<Vec<PathBuf>>
 /// was.
 fn apply_override(doc: &mut toml::Table, o: &str) -> Result<()> {
     let Some((key, value)) = o.split_once('=') else { return Ok(()) };
-    let parts: Vec<&str> = key.trim().split('.').collect();
+    // A dotted TOML key, as the master reads it (a quoted part may hold dots).
+    let keys = toml_edit::Key::parse(key.trim()).map_err(|_| anyhow!("--set {o}: '{}' is not a dotted key; quote a part that holds dots or brackets", key.trim()))?;
+    let parts: Vec<&str> = keys.iter().map(|k| k.get()).collect();
     let geometry = parts.len() >= 2 && parts[0] == "geometry";
     if !(geometry || (parts.len() >= 4 && parts[0] == "components" && parts[2] == "config")) {
         return Ok(());
