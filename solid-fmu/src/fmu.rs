@@ -14,7 +14,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::ring::{RingParams, RingState, RingWall, Support};
 
-/// An axial interval with its own tissue support.
+/// An axial interval with its own tissue support, over the whole circumference or a sector of
+/// it. The ring has one radial displacement, so the sectors of a stretch (regions with the same
+/// interval) act through their circumferential mean: k_s and c_s weighted by `share`, p0 their
+/// share-weighted average. Where stretches meet, a node takes the stretch listed last.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Region {
@@ -22,6 +25,22 @@ pub struct Region {
     /// Interval [from, to] along the tube (cm).
     pub from: f64,
     pub to: f64,
+    /// The part of the circumference the region covers (its angle / 360°), in (0, 1].
+    #[serde(default = "whole")]
+    pub share: f64,
+}
+
+fn whole() -> f64 {
+    1.0
+}
+
+impl Region {
+    fn whole(name: &str, length: f64) -> Region {
+        Region { name: name.into(), from: 0.0, to: length, share: 1.0 }
+    }
+    fn covers(&self, z: f64) -> bool {
+        self.from - 1e-9 <= z && z <= self.to + 1e-9
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -61,8 +80,17 @@ impl TryFrom<RawConfig> for RingConfig {
             if !(g.from <= g.to) || g.from < 0.0 || g.to > grid.length {
                 return Err(format!("region '{}' = [{}, {}] is not an interval within [0, {}]", g.name, g.from, g.to, grid.length));
             }
+            if !(g.share > 0.0 && g.share <= 1.0) {
+                return Err(format!("region '{}': share = {} is not in (0, 1]; give the part of the circumference it covers (angle / 360)", g.name, g.share));
+            }
+            let sectors: Vec<&Region> = r.regions.iter().filter(|o| o.from == g.from && o.to == g.to).collect();
+            let total: f64 = sectors.iter().map(|o| o.share).sum();
+            if total > 1.0 + 1e-9 {
+                let names: Vec<&str> = sectors.iter().map(|o| o.name.as_str()).collect();
+                return Err(format!("regions {names:?} on [{}, {}]: their shares add up to {total}, more than the whole circumference", g.from, g.to));
+            }
         }
-        let regions = if r.regions.is_empty() { vec![Region { name: "tube".into(), from: 0.0, to: grid.length }] } else { r.regions };
+        let regions = if r.regions.is_empty() { vec![Region::whole("tube", grid.length)] } else { r.regions };
         Ok(RingConfig { grid, regions })
     }
 }
@@ -70,8 +98,30 @@ impl TryFrom<RawConfig> for RingConfig {
 impl Default for RingConfig {
     fn default() -> Self {
         let grid = AxialGrid::default();
-        RingConfig { regions: vec![Region { name: "tube".into(), from: 0.0, to: grid.length }], grid }
+        RingConfig { regions: vec![Region::whole("tube", grid.length)], grid }
     }
+}
+
+/// The support at each node from the regions' (k_s, c_s, p0): the stretch a node takes is the
+/// last listed that covers it, and its sectors add their shares of k_s and c_s and average p0.
+fn node_support(c: &RingConfig, values: &[(f64, f64, f64)]) -> Support {
+    let n = c.grid.nodes;
+    let mut support = Support { k_s: vec![0.0; n], c_s: vec![0.0; n], p0: vec![0.0; n] };
+    for i in 0..n {
+        let z = c.grid.z(i);
+        let Some(last) = c.regions.iter().rev().find(|r| r.covers(z)) else { continue };
+        let mut share = 0.0;
+        for (region, &(k_s, c_s, p0)) in c.regions.iter().zip(values) {
+            if region.from == last.from && region.to == last.to {
+                support.k_s[i] += region.share * k_s;
+                support.c_s[i] += region.share * c_s;
+                support.p0[i] += region.share * p0;
+                share += region.share;
+            }
+        }
+        support.p0[i] /= share;
+    }
+    support
 }
 
 /// The wall's state and the Robin data its outputs report (what the last step answered).
@@ -142,7 +192,7 @@ impl Model for RingFmu {
          <p>Without support and tension the wave speed of the coupled tube is <code>c = &radic;(E h/(2 &rho; R<sub>0</sub> (1&minus;&nu;<sup>2</sup>)))</code>. \
          The lumen area is <code>A = &pi;(R<sub>0</sub> + &eta;)<sup>2</sup></code>, its rate <code>2&pi;(R<sub>0</sub> + &eta;) &eta;&#775;</code>. \
          The config (<code>resources/config.toml</code>) sets <code>nodes</code>, <code>length</code>, <code>probes</code> (axial positions) and \
-         <code>regions</code> (name, from, to); each region has parameters <code>region[k].k_s</code>, <code>.c_s</code>, <code>.p0</code>.</p>\
+         <code>regions</code> (name, from, to, and share: the part of the circumference a sector covers; the sectors of a stretch act through their share-weighted mean); each region has parameters <code>region[k].k_s</code>, <code>.c_s</code>, <code>.p0</code>.</p>\
          <p>With <code>law</code> = 1 the wall is instead the quasi-static tube law of the partitioned 1D elastic tube of the preCICE tutorials, \
          <code>A = A<sub>0</sub> ((p<sub>0</sub> &minus; &beta;)/(p &minus; &beta;))<sup>2</sup></code>, &beta; = E h/R<sub>0</sub>, with the end-of-step pressure. \
          With <code>law</code> = 2 it is the ring without inertia or damping, &eta; = (p &minus; p<sub>0</sub>)/(E h/((1&minus;&nu;<sup>2</sup>) R<sub>0</sub><sup>2</sup>) + k<sub>s</sub>): \
@@ -201,17 +251,8 @@ impl Model for RingFmu {
             k_end: io.get(v.k_end),
         };
         let n = c.grid.nodes;
-        let mut support = Support { k_s: vec![0.0; n], c_s: vec![0.0; n], p0: vec![0.0; n] };
-        for (region, &(k_s, c_s, p0)) in c.regions.iter().zip(&v.support) {
-            for i in 0..n {
-                let z = c.grid.z(i);
-                if region.from - 1e-9 <= z && z <= region.to + 1e-9 {
-                    support.k_s[i] = io.get(k_s);
-                    support.c_s[i] = io.get(c_s);
-                    support.p0[i] = io.get(p0);
-                }
-            }
-        }
+        let values: Vec<(f64, f64, f64)> = v.support.iter().map(|&(k_s, c_s, p0)| (io.get(k_s), io.get(c_s), io.get(p0))).collect();
+        let support = node_support(c, &values);
         // At rest the area answers the external pressure p0. The laws without inertia know
         // their compliance there; the ring with inertia needs the step's Δt, so its first
         // coupling iterate is Dirichlet.
@@ -270,5 +311,39 @@ impl Model for RingFmu {
         self.wall.state.clone_from(&s.wall);
         self.p_end.clone_from(&s.p_end);
         self.compliance.clone_from(&s.compliance);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config(regions: &str) -> Result<RingConfig, String> {
+        toml::from_str::<RingConfig>(&format!("nodes = 11\nlength = 10.0\nregions = [{regions}]")).map_err(|e| e.message().to_string())
+    }
+
+    #[test]
+    fn sectors_act_through_their_circumferential_mean_and_stretches_meet_at_the_last_listed() {
+        let c = config("{ name = \"arch\", from = 0.0, to = 4.0 }, { name = \"spine\", from = 4.0, to = 10.0, share = 0.25 }, { name = \"free\", from = 4.0, to = 10.0, share = 0.75 }").unwrap();
+        let s = node_support(&c, &[(1e3, 1e4, 100.0), (1e7, 2e4, 50.0), (1e3, 4e4, 10.0)]);
+        assert_eq!((s.k_s[0], s.c_s[0], s.p0[0]), (1e3, 1e4, 100.0));
+        // z = 4 lies on both stretches: the one listed last.
+        for i in [4, 7, 10] {
+            assert!((s.k_s[i] - (0.25 * 1e7 + 0.75 * 1e3)).abs() < 1e-6, "{}", s.k_s[i]);
+            assert!((s.c_s[i] - (0.25 * 2e4 + 0.75 * 4e4)).abs() < 1e-9);
+            assert!((s.p0[i] - 20.0).abs() < 1e-12);
+        }
+        // A lone sector: the rest of the circumference is free, and p0 is the sector's.
+        let c = config("{ name = \"spine\", from = 0.0, to = 10.0, share = 0.5 }").unwrap();
+        let s = node_support(&c, &[(2e6, 0.0, 7.0)]);
+        assert_eq!((s.k_s[3], s.p0[3]), (1e6, 7.0));
+    }
+
+    #[test]
+    fn shares_outside_the_circumference_are_refused() {
+        let e = config("{ name = \"a\", from = 0.0, to = 5.0, share = 0.0 }").unwrap_err();
+        assert!(e.contains("share = 0 is not in (0, 1]"), "{e}");
+        let e = config("{ name = \"a\", from = 0.0, to = 5.0, share = 0.6 }, { name = \"b\", from = 0.0, to = 5.0, share = 0.6 }").unwrap_err();
+        assert!(e.contains("their shares add up to 1.2"), "{e}");
     }
 }
