@@ -78,6 +78,19 @@ enum Task {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, required = true)]
         args: Vec<String>,
     },
+    /// Estimate a scene's parameters from observations (python -m calibration calibrate SPEC
+    /// [--method esmda|lm] [--scheduler tcp://host:8786] ...), after packaging the spec's scene:
+    /// docs/calibration.md. The report goes to runs/calibrate-<spec>/.
+    Calibrate {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, required = true)]
+        args: Vec<String>,
+    },
+    /// Run a spec's scene over a grid or prior samples of its parameters and write percentile
+    /// bands of every output column (python -m calibration sweep SPEC ...): docs/calibration.md.
+    Sweep {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, required = true)]
+        args: Vec<String>,
+    },
     /// Package the FMUs and drive the rcr outlet with the inflow waveform through the master
     /// (arguments go to `master demo`).
     Demo {
@@ -156,6 +169,8 @@ fn main() -> Result<()> {
             }
             run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "run"]).args(master_run_args(&args, &target_dir().join("fmu"))))
         }
+        Task::Calibrate { args } => calibration("calibrate", &args),
+        Task::Sweep { args } => calibration("sweep", &args),
         Task::Demo { args } => {
             package::package_all()?;
             let fmu = target_dir().join("fmu");
@@ -169,6 +184,25 @@ fn main() -> Result<()> {
             run(Command::new(env!("CARGO")).args(["run", "--quiet", "--release", "-p", "master", "--", "demo"]).args(args).args(extra))
         }
     }
+}
+
+/// `python -m calibration <command> ARGS`, once the spec's scene (with its `set` overrides) and
+/// the master are built and packaged where the calibration looks for them.
+fn calibration(command: &str, args: &[String]) -> Result<()> {
+    let spec = args.iter().find(|a| a.ends_with(".toml")).map(PathBuf::from).context("give the spec file (a .toml), for example scenes/calibration/aorta-1d-twin.toml")?;
+    let spec = if spec.is_absolute() { spec } else { std::env::current_dir()?.join(spec) };
+    let text = std::fs::read_to_string(&spec).with_context(|| format!("cannot read {}", spec.display()))?;
+    let table: toml::Table = toml::from_str(&text).with_context(|| format!("{} is not valid TOML", spec.display()))?;
+    let scene = table.get("scene").and_then(|s| s.as_str()).with_context(|| format!("{}: give scene = \"<scene file>\" (relative to the spec)", spec.display()))?;
+    let sets: Vec<String> = table.get("set").and_then(|s| s.as_array()).map(|a| a.iter().filter_map(|v| v.as_str().map(String::from)).collect()).unwrap_or_default();
+    package::package_components()?;
+    package::package_scene(&spec.parent().unwrap_or(Path::new(".")).join(scene), &sets)?;
+    run(Command::new(env!("CARGO")).args(["build", "--release", "-p", "master"]))?;
+    let py = test::venv()?;
+    let mut cmd = Command::new(py);
+    // The tasks run in the workspace root: the spec by its absolute path.
+    cmd.args(["-m", "calibration", command]).args(args.iter().map(|a| if a.ends_with(".toml") { spec.clone().into_os_string() } else { a.into() }));
+    run(cmd.env("FSI_MASTER", target_dir().join("release/master")).env("FSI_FMU_DIR", target_dir().join("fmu")))
 }
 
 /// Whether `args` give `flag`, as `--flag value` or `--flag=value`.

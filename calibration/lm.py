@@ -1,0 +1,61 @@
+"""Levenberg-Marquardt on the whitened misfit with the prior as pseudo-observations:
+r(z) = [(g(z) - y) / sd ; (z - mean) / prior_sd], z in the estimation scale (log10 or as is).
+Each iteration runs one difference per parameter in parallel (step fd_step x prior sd, forward,
+or backward at an upper bound or where the forward run failed), then trial steps, raising
+Levenberg's damping (lambda I) until the cost falls. The Gauss-Newton covariance (J^T J)^-1 of
+the last Jacobian is the estimate's uncertainty; a parameter the data do not see keeps its
+prior sd there."""
+
+import numpy as np
+
+
+def lm(problem, max_iterations=12, fd_step=0.02, tolerance=1e-3, damping=1.0):
+    """Returns (history, covariance, reason): per iteration the point, cost, misfit and
+    predictions; the covariance at the last Jacobian; why it stopped."""
+    mean, prior_sd = problem.prior()
+    z = problem.clip(problem.start()[None, :])[0]
+    n = len(z)
+    h = fd_step * prior_sd
+
+    def residual(d, z):
+        return np.concatenate([(d - problem.y) / problem.sd, (z - mean) / prior_sd])
+
+    D0, ok0 = problem.evaluate(z[None, :], "start")
+    if not ok0[0]:
+        raise RuntimeError("the run at the starting point failed (see failures.json)")
+    d = D0[0]
+    history = []
+    for it in range(max_iterations):
+        r = residual(d, z)
+        cost = 0.5 * r @ r
+        history.append({"z": z.copy(), "cost": cost, "misfit": problem.misfit(d[None, :]), "d": d})
+        sign = np.where(z + h > problem.upper(), -1.0, 1.0)
+        steps = sign * h
+        D, ok = problem.evaluate(z + np.diag(steps), f"iteration {it + 1}: Jacobian")
+        retry = np.flatnonzero(~ok)
+        if len(retry):  # a failed difference: the other side once
+            steps[retry] = -steps[retry]
+            D2, ok2 = problem.evaluate(z + np.diag(steps)[retry], f"iteration {it + 1}: differences again")
+            if not ok2.all():
+                raise RuntimeError(f"iteration {it + 1}: both differences of parameter(s) {list(retry[~ok2] + 1)} failed (see failures.json)")
+            D[retry] = D2
+        J = np.vstack([((D - d) / steps[:, None] / problem.sd).T, np.diag(1.0 / prior_sd)])
+        JtJ, g = J.T @ J, J.T @ r
+        covariance = np.linalg.inv(JtJ)
+        while True:
+            trial = problem.clip((z - np.linalg.solve(JtJ + damping * np.eye(n), g))[None, :])[0]
+            Dt, okt = problem.evaluate(trial[None, :], f"iteration {it + 1}: step (damping {damping:.1e})")
+            rt = residual(Dt[0], trial) if okt[0] else None
+            if rt is not None and 0.5 * rt @ rt < cost:
+                damping = max(damping / 3, 1e-7)
+                break
+            damping *= 4
+            if damping > 1e8:
+                return history, covariance, "no step lowers the cost (damping above 1e8)"
+        moved = np.max(np.abs(trial - z))
+        z, d = trial, Dt[0]
+        if cost - 0.5 * rt @ rt < tolerance * cost or moved < 1e-3:
+            history.append({"z": z.copy(), "cost": 0.5 * rt @ rt, "misfit": problem.misfit(d[None, :]), "d": d})
+            return history, covariance, f"converged: the cost fell by less than {tolerance:g} relative, or the step was below 1e-3"
+    history.append({"z": z.copy(), "cost": 0.5 * residual(d, z) @ residual(d, z), "misfit": problem.misfit(d[None, :]), "d": d})
+    return history, covariance, f"not converged: max_iterations = {max_iterations} reached"
