@@ -84,6 +84,8 @@ def main(argv=None):
         if args.command == "observe":
             return observe(args)
         spec = load(args.spec)
+        # Absolute: a cluster's workers run in folders of their own.
+        args.master, args.fmu_dir = str(Path(args.master).resolve()), str(Path(args.fmu_dir).resolve())
         if not Path(args.master).is_file():
             sys.exit(f"error: no master binary at {args.master}; build it (cargo build --release -p master) or give --master")
         workers = args.workers if args.workers is not None else spec.engine.get("workers", 2)
@@ -97,7 +99,7 @@ def main(argv=None):
         else:
             from .sweep import prepare, sweep
             prepared = prepare(spec, args.master, args.fmu_dir)
-        out = _out_folder(args.out or ROOT / "runs" / f"{args.command}-{Path(args.spec).stem}", args.overwrite)
+        out = _out_folder(Path(args.out or ROOT / "runs" / f"{args.command}-{Path(args.spec).stem}").resolve(), args.overwrite)
         if args.command == "calibrate":
             result = calibrate(spec, out, prepared, workers, scheduler, args.quiet, args.fail_run)
             for e in result["parameters"]:

@@ -49,9 +49,11 @@ def prepare(spec, master, fmu_dir, method=None):
     if unknown:
         raise SpecError(f"{spec.path}: [method] has unknown key(s) {unknown}; it takes name = \"esmda\" or \"lm\" and the tables esmda = {{ ... }} and lm = {{ ... }}")
     method = method or spec.method.get("name", "esmda")
-    if method not in SETTINGS:
-        raise SpecError(f"{spec.path}: method '{method}': one of {', '.join(SETTINGS)}")
-    settings = _settings(spec, method)
+    if not isinstance(method, str) or method not in SETTINGS:
+        raise SpecError(f"{spec.path}: method {method!r}: one of {', '.join(SETTINGS)}")
+    settings = {m: _settings(spec, m) for m in SETTINGS if m in spec.method or m == method}[method]
+    if method == "esmda" and settings["members"] < len(spec.parameters) + 2:
+        raise SpecError(f"{spec.path}: [method] esmda.members = {settings['members']}: give at least the parameters + 2 = {len(spec.parameters) + 2}")
     for p in spec.parameters:
         if math.isnan(p.mean):
             raise SpecError(f"{spec.path}: parameter '{p.label}' has only values (a sweep's grid); a calibration needs prior = {{ mean, sd }} or bounds = [lo, hi]")
@@ -70,7 +72,7 @@ def calibrate(spec, out, prepared, workers=2, scheduler=None, quiet=False, fail_
     out.mkdir(parents=True, exist_ok=True)
     start = time.time()
     engine = Engine(workers=workers, scheduler=scheduler, quiet=quiet)
-    reason = f"{settings.get('iterations')} passes, as set" if method == "esmda" else ""
+    reason = f"{settings.get('iterations')} updates ({settings.get('iterations', 0) + 1} passes), as set" if method == "esmda" else ""
     try:
         problem = Problem(spec, observations, model, engine, out, fail_runs)
         if method == "esmda":

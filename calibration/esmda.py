@@ -24,7 +24,7 @@ def update(Z, D, y, sd, alpha, rng):
     m = Dw.shape[1]
     if m <= n_members:
         gram = dD.T @ dD + alpha * (n_members - 1) * np.eye(m)
-        return Z + np.linalg.solve(gram, innovation.T).T @ dD.T @ dZ
+        return Z + np.linalg.solve(gram, innovation.T).T @ (dD.T @ dZ)
     gram = dD @ dD.T + alpha * (n_members - 1) * np.eye(n_members)
     return Z + innovation @ dD.T @ np.linalg.solve(gram, dZ)
 

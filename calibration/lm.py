@@ -29,16 +29,19 @@ def lm(problem, max_iterations=12, fd_step=0.02, tolerance=1e-3, damping=1.0):
         r = residual(d, z)
         cost = 0.5 * r @ r
         history.append({"z": z.copy(), "cost": cost, "misfit": problem.misfit(d[None, :]), "d": d})
-        sign = np.where(z + h > problem.upper(), -1.0, 1.0)
-        steps = sign * h
+        steps = np.where(z + h > problem.upper(), -h, h)
         D, ok = problem.evaluate(z + np.diag(steps), f"iteration {it + 1}: Jacobian")
         retry = np.flatnonzero(~ok)
         if len(retry):  # a failed difference: the other side once
             steps[retry] = -steps[retry]
             D2, ok2 = problem.evaluate(z + np.diag(steps)[retry], f"iteration {it + 1}: differences again")
             if not ok2.all():
-                raise RuntimeError(f"iteration {it + 1}: both differences of parameter(s) {list(retry[~ok2] + 1)} failed (see failures.json)")
+                raise RuntimeError(f"iteration {it + 1}: both differences of parameter(s) {[int(k) + 1 for k in retry[~ok2]]} failed (see failures.json)")
             D[retry] = D2
+        # The steps as run: a point beyond a bound runs at the bound.
+        steps = np.diag(problem.clip(z + np.diag(steps))) - z
+        if np.any(np.abs(steps) < 0.5 * h):
+            raise RuntimeError(f"iteration {it + 1}: parameter(s) {[int(k) + 1 for k in np.flatnonzero(np.abs(steps) < 0.5 * h)]} have no room for a difference between their bounds")
         J = np.vstack([((D - d) / steps[:, None] / problem.sd).T, np.diag(1.0 / prior_sd)])
         JtJ, g = J.T @ J, J.T @ r
         covariance = np.linalg.inv(JtJ)
@@ -52,10 +55,10 @@ def lm(problem, max_iterations=12, fd_step=0.02, tolerance=1e-3, damping=1.0):
             damping *= 4
             if damping > 1e8:
                 return history, covariance, "no step lowers the cost (damping above 1e8)"
-        moved = np.max(np.abs(trial - z))
+        moved = np.max(np.abs(trial - z) / problem.step_scale())
         z, d = trial, Dt[0]
         if cost - 0.5 * rt @ rt < tolerance * cost or moved < 1e-3:
             history.append({"z": z.copy(), "cost": 0.5 * rt @ rt, "misfit": problem.misfit(d[None, :]), "d": d})
-            return history, covariance, f"converged: the cost fell by less than {tolerance:g} relative, or the step was below 1e-3"
+            return history, covariance, f"converged: the cost fell by less than {tolerance:g} relative, or the step was below 1e-3 (decades, or prior sds of a linear parameter)"
     history.append({"z": z.copy(), "cost": 0.5 * residual(d, z) @ residual(d, z), "misfit": problem.misfit(d[None, :]), "d": d})
     return history, covariance, f"not converged: max_iterations = {max_iterations} reached"

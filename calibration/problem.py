@@ -30,6 +30,10 @@ class Problem:
     def clip(self, Z):
         return clip(self.spec.parameters, Z)
 
+    def step_scale(self):
+        """What a step is measured in: decades for a log parameter, its prior sd for a linear one."""
+        return np.array([1.0 if p.log else p.sd for p in self.spec.parameters])
+
     def upper(self):
         return np.array([p.bounds[1] for p in self.spec.parameters])
 
@@ -57,7 +61,7 @@ class Problem:
                     if not ok[k]:
                         r["message"] = "the run's observed columns hold NaN or infinity"
                 except KeyError as e:
-                    r["message"] = str(e)
+                    r["message"] = e.args[0]
             if not ok[k]:
                 status = "failed" if r["status"] == "ok" else r["status"]  # ran, but not usable
                 self.failures.append({"run": first + k, "stage": title, "status": status, "message": r["message"],

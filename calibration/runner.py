@@ -93,7 +93,7 @@ def run_member(model, out, values, columns, keep=False):
     try:
         result["series"] = _read_columns(out / "series.csv", columns)
     except (KeyError, ValueError, OSError) as e:
-        result.update(status="failed", message=f"{out / 'series.csv'}: {e}")
+        result.update(status="failed", message=f"{out / 'series.csv'}: {e.args[0] if isinstance(e, KeyError) else e}")
         return result
     result.update(status="ok", message="")
     if not keep:

@@ -137,6 +137,8 @@ def _parameter(k, table, file):
         p.mean, p.sd = 0.5 * (p.bounds[0] + p.bounds[1]), 0.25 * (p.bounds[1] - p.bounds[0])
     elif not p.values:
         raise SpecError(f"{where} ('{p.label}'): give prior = {{ mean, sd }} (in log10 units for scale = \"log\"), bounds = [lo, hi] or values = [...]")
+    if any(not p.bounds[0] <= p.to_scale(v) <= p.bounds[1] for v in p.values):
+        raise SpecError(f"{where}.values: {p.values} reach outside the bounds")
     if "start" in table:
         p.start = scene_value("start", table["start"])
         if not p.bounds[0] <= p.start <= p.bounds[1]:
@@ -171,6 +173,12 @@ def load(path):
     if twice:
         raise SpecError(f"{where}: {twice} named by more than one parameter")
     engine = check_keys(data.get("engine", {}), {"workers", "scheduler", "timeout"}, where + ": [engine]")
+    if "workers" in engine and not (isinstance(engine["workers"], int) and not isinstance(engine["workers"], bool) and engine["workers"] >= 1):
+        raise SpecError(f"{where}: [engine] workers = {engine['workers']!r}: give an integer of at least 1")
+    if "scheduler" in engine and not isinstance(engine["scheduler"], str):
+        raise SpecError(f"{where}: [engine] scheduler = {engine['scheduler']!r}: give an address such as \"tcp://host:8786\"")
+    if "timeout" in engine and not (is_number(engine["timeout"]) and engine["timeout"] > 0):
+        raise SpecError(f"{where}: [engine] timeout = {engine['timeout']!r}: give the seconds a run may take (> 0)")
     return Spec(path, scene.resolve(), sets, parameters,
                 _get(data, "observations", dict, where, {}), _get(data, "targets", list, where, []),
                 _get(data, "method", dict, where, {}), engine, _get(data, "sweep", dict, where, {}))

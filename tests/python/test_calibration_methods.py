@@ -39,6 +39,9 @@ class LinearProblem:
     def upper(self):
         return np.full(3, np.inf)
 
+    def step_scale(self):
+        return np.ones(3)
+
     def misfit(self, D):
         return float(np.mean(np.sqrt(np.mean(((D - Y) / SD) ** 2, axis=1))))
 
