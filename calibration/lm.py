@@ -2,11 +2,14 @@
 r(z) = [(g(z) - y) / sd ; (z - mean) / prior_sd], z in the estimation scale (log10 or as is).
 Each iteration runs one difference per parameter in parallel (step fd_step x prior sd, forward,
 or backward at an upper bound or where the forward run failed), then trial steps, raising
-Levenberg's damping (lambda I) until the cost falls. The Gauss-Newton covariance (J^T J)^-1 of
-the last Jacobian is the estimate's uncertainty; a parameter the data do not see keeps its
+Levenberg's damping (lambda I) until the cost falls. The Gauss-Newton covariance (J^T J)^-1
+of the last Jacobian is the estimate's uncertainty; a parameter the data do not see keeps its
 prior sd there."""
 
 import numpy as np
+
+# Trial steps per iteration, each with 4 times the damping of the one before (up to 4^10).
+TRIALS = 10
 
 
 def lm(problem, max_iterations=12, fd_step=0.02, tolerance=1e-3, damping=1.0):
@@ -45,7 +48,13 @@ def lm(problem, max_iterations=12, fd_step=0.02, tolerance=1e-3, damping=1.0):
         J = np.vstack([((D - d) / steps[:, None] / problem.sd).T, np.diag(1.0 / prior_sd)])
         JtJ, g = J.T @ J, J.T @ r
         covariance = np.linalg.inv(JtJ)
-        while True:
+        # The cost is in noise variances, m/2 for m data met at their noise level: a gain below
+        # `tolerance` of the cost, or of m/2 once the data are met closer than that, is no progress.
+        enough = tolerance * max(cost, 0.5 * len(problem.y))
+        step = -np.linalg.solve(JtJ + damping * np.eye(n), g)
+        if cost - 0.5 * np.sum((r + J @ step) ** 2) < enough:
+            return history, covariance, f"converged: the step's predicted gain is below {tolerance:g} of max(cost, data/2)"
+        for _ in range(TRIALS):
             trial = problem.clip((z - np.linalg.solve(JtJ + damping * np.eye(n), g))[None, :])[0]
             Dt, okt = problem.evaluate(trial[None, :], f"iteration {it + 1}: step (damping {damping:.1e})")
             rt = residual(Dt[0], trial) if okt[0] else None
@@ -53,12 +62,14 @@ def lm(problem, max_iterations=12, fd_step=0.02, tolerance=1e-3, damping=1.0):
                 damping = max(damping / 3, 1e-7)
                 break
             damping *= 4
-            if damping > 1e8:
-                return history, covariance, "no step lowers the cost (damping above 1e8)"
+        else:
+            # Near a minimum the runs' own noise (the coupling tolerance) outweighs what a
+            # shorter step could still gain.
+            return history, covariance, f"converged: none of {TRIALS} shorter steps lowers the cost"
         moved = np.max(np.abs(trial - z) / problem.step_scale())
         z, d = trial, Dt[0]
-        if cost - 0.5 * rt @ rt < tolerance * cost or moved < 1e-3:
+        if cost - 0.5 * rt @ rt < enough or moved < 1e-3:
             history.append({"z": z.copy(), "cost": 0.5 * rt @ rt, "misfit": problem.misfit(d[None, :]), "d": d})
-            return history, covariance, f"converged: the cost fell by less than {tolerance:g} relative, or the step was below 1e-3 (decades, or prior sds of a linear parameter)"
+            return history, covariance, f"converged: the cost fell by less than {tolerance:g} of max(cost, data/2), or the step was below 1e-3 (decades, or prior sds of a linear parameter)"
     history.append({"z": z.copy(), "cost": 0.5 * residual(d, z) @ residual(d, z), "misfit": problem.misfit(d[None, :]), "d": d})
     return history, covariance, f"not converged: max_iterations = {max_iterations} reached"

@@ -80,7 +80,7 @@ def test_the_windkessel_fit_meets_the_pressures_and_the_split(tmp_path):
     for column, share in [("junction1.branch.flow", 0.17), ("junction2.branch.flow", 0.07), ("junction3.branch.flow", 0.09), ("fluid4.outlet.flow", 0.67)]:
         got = np.mean(s[column][last]) / inflow
         assert abs(got / share - 1) < 0.01, (column, got)
-    # 2026-12-22: 32 runs (the start, 5 Jacobians of 5 runs, 5 steps, the estimate).
+    # 2026-12-22: 31 runs (the start, 5 Jacobians of 5 runs, 4 steps, the estimate).
     assert result["runs"] <= 40, result["runs"]
 
 

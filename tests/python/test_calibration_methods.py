@@ -88,8 +88,13 @@ def test_esmda_keeps_its_ensemble_size_when_members_fail():
 
 def test_levenberg_marquardt_reaches_the_posterior_mode_and_covariance():
     mean, cov = posterior()
-    history, covariance, reason = lm(LinearProblem(), max_iterations=20)
+    history, covariance, reason = lm(LinearProblem(), max_iterations=20, tolerance=1e-12)
     assert np.allclose(history[-1]["z"], mean, atol=1e-6), (history[-1]["z"], mean)
     assert np.allclose(covariance, cov, rtol=1e-6, atol=1e-12)
     assert reason.startswith("converged")
     assert np.isclose(np.sqrt(covariance[2, 2]), PRIOR_SD[2])
+    # At the default tolerance it stops once a step would gain less than 1e-3 of m/2 noise
+    # variances: within a few hundredths of a posterior sd of the mode.
+    history, _, reason = lm(LinearProblem())
+    assert np.all(np.abs(history[-1]["z"] - mean) < 0.1 * np.sqrt(np.diag(cov))), (history[-1]["z"] - mean) / np.sqrt(np.diag(cov))
+    assert reason.startswith("converged")
