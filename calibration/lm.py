@@ -23,15 +23,18 @@ def lm(problem, max_iterations=12, fd_step=0.02, tolerance=1e-3, damping=1.0):
     def residual(d, z):
         return np.concatenate([(d - problem.y) / problem.sd, (z - mean) / prior_sd])
 
+    def record(z, d):
+        r = residual(d, z)
+        history.append({"z": z.copy(), "cost": 0.5 * r @ r, "misfit": problem.misfit(d[None, :]), "d": d})
+        return r, 0.5 * r @ r
+
     D0, ok0 = problem.evaluate(z[None, :], "start")
     if not ok0[0]:
         raise RuntimeError("the run at the starting point failed (see failures.json)")
     d = D0[0]
     history = []
     for it in range(max_iterations):
-        r = residual(d, z)
-        cost = 0.5 * r @ r
-        history.append({"z": z.copy(), "cost": cost, "misfit": problem.misfit(d[None, :]), "d": d})
+        r, cost = record(z, d)
         steps = np.where(z + h > problem.upper(), -h, h)
         D, ok = problem.evaluate(z + np.diag(steps), f"iteration {it + 1}: Jacobian")
         retry = np.flatnonzero(~ok)
@@ -55,13 +58,14 @@ def lm(problem, max_iterations=12, fd_step=0.02, tolerance=1e-3, damping=1.0):
         if cost - 0.5 * np.sum((r + J @ step) ** 2) < enough:
             return history, covariance, f"converged: the step's predicted gain is below {tolerance:g} of max(cost, data/2)"
         for _ in range(TRIALS):
-            trial = problem.clip((z - np.linalg.solve(JtJ + damping * np.eye(n), g))[None, :])[0]
+            trial = problem.clip((z + step)[None, :])[0]
             Dt, okt = problem.evaluate(trial[None, :], f"iteration {it + 1}: step (damping {damping:.1e})")
             rt = residual(Dt[0], trial) if okt[0] else None
             if rt is not None and 0.5 * rt @ rt < cost:
                 damping = max(damping / 3, 1e-7)
                 break
             damping *= 4
+            step = -np.linalg.solve(JtJ + damping * np.eye(n), g)
         else:
             # Near a minimum the runs' own noise (the coupling tolerance) outweighs what a
             # shorter step could still gain.
@@ -69,7 +73,7 @@ def lm(problem, max_iterations=12, fd_step=0.02, tolerance=1e-3, damping=1.0):
         moved = np.max(np.abs(trial - z) / problem.step_scale())
         z, d = trial, Dt[0]
         if cost - 0.5 * rt @ rt < enough or moved < 1e-3:
-            history.append({"z": z.copy(), "cost": 0.5 * rt @ rt, "misfit": problem.misfit(d[None, :]), "d": d})
+            record(z, d)
             return history, covariance, f"converged: the cost fell by less than {tolerance:g} of max(cost, data/2), or the step was below 1e-3 (decades, or prior sds of a linear parameter)"
-    history.append({"z": z.copy(), "cost": 0.5 * residual(d, z) @ residual(d, z), "misfit": problem.misfit(d[None, :]), "d": d})
+    record(z, d)
     return history, covariance, f"not converged: max_iterations = {max_iterations} reached"

@@ -3,7 +3,6 @@ run folder of its own. It returns plain data (so a Dask worker can send it back)
 of the run, the columns asked for, and what went wrong if it failed. A failed run's folder is
 kept for diagnosis; a good one is removed unless asked to keep it."""
 
-import csv
 import json
 import shutil
 import subprocess
@@ -11,7 +10,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
+from .observations import read_csv
 
 
 @dataclass
@@ -44,21 +43,14 @@ class Model:
 
 
 def _read_columns(path, columns):
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader)
-        index = {name: k for k, name in enumerate(header)}
-        columns = header[1:] if columns is None else columns
-        missing = [c for c in columns if c not in index]
-        if missing:
-            raise KeyError(f"series.csv has no column(s) {missing}; add them to the scene's [output] variables")
-        keep = [0] + [index[c] for c in columns]
-        data = np.array([[float(r[k]) for k in keep] for r in reader])
-    if data.size == 0:
-        raise KeyError("series.csv has no rows")
-    series = {"time": data[:, 0]}
-    series.update({c: data[:, k + 1] for k, c in enumerate(columns)})
-    return series
+    """`columns` of a run's series.csv (None: all), with its first column as 'time'."""
+    data = read_csv(path)
+    t = data.pop(next(iter(data)))
+    columns = list(data) if columns is None else columns
+    missing = [c for c in columns if c not in data]
+    if missing:
+        raise KeyError(f"series.csv has no column(s) {missing}; add them to the scene's [output] variables")
+    return {"time": t, **{c: data[c] for c in columns}}
 
 
 def run_member(model, out, values, columns, keep=False):

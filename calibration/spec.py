@@ -6,6 +6,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 
 class SpecError(ValueError):
     pass
@@ -58,7 +60,6 @@ def clip(parameters, Z):
     """Points (rows of Z, in the estimation scale) moved inside the parameters' bounds."""
     lo = [p.bounds[0] for p in parameters]
     hi = [p.bounds[1] for p in parameters]
-    import numpy as np
     return np.clip(Z, lo, hi)
 
 
