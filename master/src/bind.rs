@@ -63,6 +63,10 @@ pub struct Link {
     /// A Robin-data link that `coupling.interface = "robin-neumann"` added: the index of the
     /// link whose Robin data it carries.
     pub robin_of: Option<usize>,
+    /// Under explicit Robin–Neumann, the source's own value for the end of the step,
+    /// `a.P.robin.ahead.x` for `a.P.x` where a offers it (`robin_ahead`): it takes the place
+    /// of the predicted one.
+    pub ahead: Option<Port>,
 }
 
 pub struct Bound {
@@ -210,7 +214,7 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
         if !c.factor.is_finite() {
             return Err(err(&c.to.span(), format!("factor = {} must be finite", c.factor)));
         }
-        links.push(Link { from, to, factor: c.factor, robin_of: None });
+        links.push(Link { from, to, factor: c.factor, robin_of: None, ahead: None });
     }
 
     let mut group = Vec::new();
@@ -245,9 +249,18 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
             if let Some(m) = problem {
                 return Err(err(&span, format!("coupling.interface = \"robin-neumann\" connects '{}' to '{}': {m} (leave the Robin data to the option)", from.name, to.name)));
             }
-            wired.push(Link { from, to, factor: 1.0, robin_of: Some(parent) });
+            wired.push(Link { from, to, factor: 1.0, robin_of: Some(parent), ahead: None });
         }
         links.extend(wired);
+        if scene.coupling.scheme == Scheme::Explicit {
+            for (i, ahead) in robin_ahead(&links, &group, &indices) {
+                let from = port(&Spanned::new(span.clone(), ahead), Causality::Output, false)?;
+                if from.vrs.len() != links[i].from.vrs.len() {
+                    return Err(err(&span, format!("'{}' has {} elements, '{}' {}: a step-ahead output must match its field", from.name, from.vrs.len(), links[i].from.name, links[i].from.vrs.len())));
+                }
+                links[i].ahead = Some(from);
+            }
+        }
     }
 
     let mut outputs = Vec::new();
@@ -338,7 +351,7 @@ fn robin_links(links: &[Link], group: &[usize], components: &[BoundComponent], i
             .model_variables
             .variables
             .iter()
-            .filter(|v| v.causality() == Causality::Output && v.name.starts_with(&robin))
+            .filter(|v| v.causality() == Causality::Output && v.name.starts_with(&robin) && !v.name.starts_with(&format!("{robin}ahead.")))
             .map(|v| v.name.split('[').next().unwrap_or(&v.name))
             .collect();
         bases.dedup();
@@ -361,6 +374,27 @@ fn robin_links(links: &[Link], group: &[usize], components: &[BoundComponent], i
         return Err("coupling.interface = \"robin-neumann\", but no connection within coupling.group has Robin data: the source of a connection 'a.P.x' must have outputs 'P.robin.*' (solid-ring's wall.robin.pressure and wall.robin.compliance)".into());
     }
     Ok(out)
+}
+
+/// Explicit Robin–Neumann: the connections within the group whose source offers its own value
+/// for the end of the step ahead, as (link, "a.P.robin.ahead.x") for `a.P.x`. With no
+/// subiteration, the receiver's step must see the source's answer over that step to its Robin
+/// data; the value at the start of the step, held, is a step late (solid-membrane's wall
+/// velocity: docs/fsi-3d.md). A naming rule only, like `robin_links`.
+fn robin_ahead(links: &[Link], group: &[usize], indices: &[HashMap<&str, usize>]) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    for (i, l) in links.iter().enumerate() {
+        if !group.contains(&l.from.component) || !group.contains(&l.to.component) || l.robin_of.is_some() {
+            continue;
+        }
+        let Some((component, variable)) = l.from.name.split_once('.') else { continue };
+        let (prefix, last) = variable.rsplit_once('.').map_or((String::new(), variable), |(p, x)| (format!("{p}."), x));
+        let ahead = format!("{prefix}robin.ahead.{last}");
+        if indices[l.from.component].contains_key(ahead.as_str()) || indices[l.from.component].contains_key(format!("{ahead}[1]").as_str()) {
+            out.push((i, format!("{component}.{ahead}")));
+        }
+    }
+    out
 }
 
 /// The one type of a port's variables: Real, Integer or Boolean, which the master moves as

@@ -40,6 +40,9 @@ pub(crate) struct LinkState {
     pub at_end: Vec<f64>,
     pub has_end: bool,
     buf: Vec<f64>,
+    /// The source's own value for the end of the next step (`Link::ahead`), read with the
+    /// link's value; empty for a link without one.
+    ahead: Vec<f64>,
     /// An earlier link that reads the same output (component, variables and type): its
     /// values are copied rather than read again.
     same_output_as: Option<usize>,
@@ -167,7 +170,8 @@ impl Runner {
             .zip(same_output_as)
             .map(|(link, same_output_as)| {
                 let len = link.from.vrs.len();
-                LinkState { at_tc: vec![0.0; len], at_end: vec![0.0; len], has_end: false, buf: vec![0.0; len], same_output_as, link }
+                let ahead = vec![0.0; link.ahead.as_ref().map_or(0, |p| p.vrs.len())];
+                LinkState { at_tc: vec![0.0; len], at_end: vec![0.0; len], has_end: false, buf: vec![0.0; len], ahead, same_output_as, link }
             })
             .collect();
         let mut runner = Runner {
@@ -230,6 +234,14 @@ impl Runner {
             }
         }
         let factor = ls.link.factor;
+        if let Some(p) = &ls.link.ahead {
+            let comp = &self.components[p.component];
+            values::get(&comp.slave, p.kind, &p.vrs, &mut ls.ahead).map_err(|e| call_failed(&comp.name, at, e))?;
+            if let Some(k) = ls.ahead.iter().position(|v| !v.is_finite()) {
+                return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} at {at}", p.name, k + 1, comp.name, ls.ahead[k])));
+            }
+            ls.ahead.iter_mut().for_each(|v| *v *= factor);
+        }
         let target = if end {
             ls.has_end = true;
             &mut ls.at_end
@@ -356,6 +368,7 @@ impl Runner {
                 }
             }
             self.coupling.start_step(|x| interface_values(&self.links, &self.interface, x, false));
+            self.coupling.take_ahead(|x| ahead_values(&self.links, &self.interface, x));
             loop {
                 iterations += 1;
                 at.iteration = iterations;
@@ -409,6 +422,23 @@ fn interface_values(links: &[LinkState], interface: &[usize], out: &mut Vec<f64>
     for &l in interface {
         let ls = &links[l];
         out.extend_from_slice(if end { &ls.at_end } else { &ls.at_tc });
+    }
+}
+
+/// The sources' own end-of-step values (`Link::ahead`) over their links' part of `x`, and
+/// their Robin data as they are (what the values ahead answer: not extrapolated); the rest
+/// is left.
+fn ahead_values(links: &[LinkState], interface: &[usize], x: &mut [f64]) {
+    let mut offset = 0;
+    for &l in interface {
+        let ls = &links[l];
+        let n = ls.at_tc.len();
+        if !ls.ahead.is_empty() {
+            x[offset..offset + n].copy_from_slice(&ls.ahead);
+        } else if ls.link.robin_of.is_some_and(|p| !links[p].ahead.is_empty()) {
+            x[offset..offset + n].copy_from_slice(&ls.at_tc);
+        }
+        offset += n;
     }
 }
 

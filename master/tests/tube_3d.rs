@@ -206,3 +206,33 @@ fn robin_neumann_converges_with_the_plain_fixed_point_where_dirichlet_neumann_di
     // with the wall's compliance alone, without the fluid's inertia in the wall's step.
     assert_eq!(iterations, 244);
 }
+
+#[test]
+fn explicit_robin_neumann_with_the_wall_s_velocity_ahead_stays_stable() {
+    // Explicit Dirichlet–Neumann diverges at step 1 (above). Under explicit Robin–Neumann the
+    // master hands the fluid the membrane's `wall.robin.ahead.velocity`, its velocity at the
+    // end of the step under the load it holds, with the compliance for the pressure's change:
+    // one pass per step, stable over the whole 10 ms (without the velocity ahead it blew up at
+    // step 46). Its splitting error is large: the outlet pressure against the implicit run.
+    let dir = scratch("tube-3d-robin-explicit");
+    let out = run(&scene("tube-3d"), &dir, &["--set", "coupling.scheme=explicit", "--set", "coupling.interface=robin-neumann"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = summary(&dir);
+    assert_eq!((s["steps"].as_u64(), s["iterations_total"].as_u64()), (Some(100), Some(100)));
+    let reference = scratch("tube-3d-robin-explicit-reference");
+    let out = run(&scene("tube-3d"), &reference, &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let ((h, a), (_, b)) = (csv(&dir.join("series.csv")), csv(&reference.join("series.csv")));
+    let distance = |name: &str| {
+        let i = column(&h, name);
+        let diff: f64 = a.iter().zip(&b).map(|(x, y)| (x[i] - y[i]).powi(2)).sum();
+        let norm: f64 = b.iter().map(|y| y[i].powi(2)).sum();
+        (diff / norm).sqrt()
+    };
+    let (pressure, displacement) = (distance("fluid.probe[5].pressure"), distance("wall.probe[3].displacement"));
+    let peak = a.iter().map(|r| r[column(&h, "fluid.probe[3].pressure")].abs()).fold(0.0, f64::max);
+    eprintln!("tube-3d, explicit Robin-Neumann: outlet pressure {pressure:.3e}, mid-length displacement {displacement:.3e} from the implicit run; peak mid-length pressure {peak:.4e}");
+    // Measured: 0.366 and 0.102, peak 1.39e4 (the implicit run: 1.50e4).
+    assert!(pressure < 0.45 && displacement < 0.15, "{pressure} {displacement}");
+    assert!(peak < 2e4, "bounded: {peak}");
+}

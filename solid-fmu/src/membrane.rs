@@ -100,6 +100,8 @@ pub struct Membrane {
     nodal_area: Vec<f64>,
     rhs: Vec<f64>,
     work: Vec<f64>,
+    /// `velocity_ahead`'s start load.
+    start_load: Vec<f64>,
     pub state: MembraneState,
 }
 
@@ -272,6 +274,7 @@ impl Membrane {
             nodal_area,
             rhs: vec![0.0; n],
             work: vec![0.0; n],
+            start_load: Vec::new(),
             state: MembraneState { y: vec![0.0; n], u: vec![0.0; n] },
         })
     }
@@ -343,6 +346,37 @@ impl Membrane {
     /// (x y z per node) at the start and end of the step, `target_start`, `target_end` the
     /// edge supports' target displacements y_b (x y z per node; ignored elsewhere).
     pub fn step(&mut self, dt: f64, force_start: &[f64], force_end: &[f64], target_start: &[f64], target_end: &[f64]) -> Result<(), String> {
+        self.solve_step(dt, force_start, force_end, target_start, target_end)?;
+        let n = self.mass.len();
+        let MembraneState { y, u } = &mut self.state;
+        for i in 0..n {
+            y[i] += 0.5 * dt * (u[i] + self.rhs[i]);
+            u[i] = self.rhs[i];
+        }
+        Ok(())
+    }
+
+    /// Explicit Robin–Neumann: the velocity the wall would reach at the end of one more step
+    /// of length dt from its state, under the load of the step it has just taken held
+    /// (`force_end` and `target_end` as that step took them). The held load is the fluid's
+    /// answer to the pressure the wall reports as its Robin pressure, so this velocity is the
+    /// one that pressure would give over the step ahead: with the compliance, the fluid's
+    /// next step sees the wall's response to its pressure, not the wall's motion a step late.
+    /// The step ahead starts from the end load, f_end − β u under the fluid's inertia β. The
+    /// state is not changed.
+    pub fn velocity_ahead(&mut self, dt: f64, force_end: &[f64], target_end: &[f64], out: &mut [f64]) -> Result<(), String> {
+        let mut start = std::mem::take(&mut self.start_load);
+        start.clear();
+        start.extend(force_end.iter().zip(&self.fluid_inertia).zip(&self.state.u).map(|((f, b), u)| f - b * u));
+        let solved = self.solve_step(dt, &start, force_end, target_end, target_end);
+        self.start_load = start;
+        solved?;
+        out.copy_from_slice(&self.rhs);
+        Ok(())
+    }
+
+    /// The end velocity of one mid-point step from the state, left in `rhs`.
+    fn solve_step(&mut self, dt: f64, force_start: &[f64], force_end: &[f64], target_start: &[f64], target_end: &[f64]) -> Result<(), String> {
         self.factorize([1.0 / dt, 0.5, 0.25 * dt])?;
         let n = self.mass.len();
         let MembraneState { y, u } = &self.state;
@@ -363,11 +397,6 @@ impl Membrane {
         }
         let (_, llt) = self.factor.as_ref().expect("factorized above");
         llt.solve_in_place(MatMut::from_column_major_slice_mut(&mut self.rhs, n, 1));
-        let MembraneState { y, u } = &mut self.state;
-        for i in 0..n {
-            y[i] += 0.5 * dt * (u[i] + self.rhs[i]);
-            u[i] = self.rhs[i];
-        }
         Ok(())
     }
 

@@ -7,7 +7,9 @@
 //! for Robin–Neumann coupling `wall.pressure[N]` (the blood's pressure on each node, which
 //! the wall's Robin data answer) and the fluid's Robin data, `wall.robin.force[3N]` and
 //! `wall.robin.inertia[N]` (the force without its part −β u that moves with the wall, and β). Robin data out: `wall.robin.pressure[N]` (that pressure, as
-//! the last step took it) and `wall.robin.compliance[N]` (∂(u·n̂)/∂p of each node).
+//! the last step took it), `wall.robin.compliance[N]` (∂(u·n̂)/∂p of each node) and, for
+//! explicit Robin–Neumann coupling, `wall.robin.ahead.velocity[3N]` (the velocity one more
+//! step under the held load would reach; `Membrane::velocity_ahead`).
 //! Outputs: `wall.velocity[3N]`, `wall.displacement[3N]`, `wall.swept_volume`,
 //! `inlet_ring.displacement[3]` (its mean), per probe the radial displacement, and per region
 //! the mean radial displacement.
@@ -56,6 +58,7 @@ pub struct Vars {
     robin_inertia: RealVec,
     robin_pressure: RealVec,
     robin_compliance: RealVec,
+    robin_ahead: RealVec,
     translation: RealVec,
     rotation: RealVec,
     center: RealVec,
@@ -87,6 +90,7 @@ pub struct MembraneFmuState {
     /// The Robin data the outputs report: the pressure the last step took, its compliance.
     robin_pressure: Vec<f64>,
     compliance: Vec<f64>,
+    ahead: Vec<f64>,
 }
 
 pub struct MembraneFmu {
@@ -111,6 +115,9 @@ pub struct MembraneFmu {
     compliance: Vec<f64>,
     /// The fluid's inertia per node at the end of the step (its Robin data).
     inertia: Vec<f64>,
+    /// The velocity one more step of the last one's length would reach under its held load
+    /// (before the first step: the velocity, the step's length not being known).
+    ahead: Vec<f64>,
 }
 
 impl MembraneFmu {
@@ -229,6 +236,7 @@ impl Model for MembraneFmu {
             robin_inertia: t.input_vec("wall.robin.inertia", n, "g/s", 0.0, "The fluid's inertia per node: the end-of-step load is wall.robin.force minus it times the velocity (0: wall.force as given)"),
             robin_pressure: t.output_vec("wall.robin.pressure", n, "dyn/cm2", Feedthrough::None, "The wall.pressure the last step took (Robin-Neumann coupling)"),
             robin_compliance: t.output_vec("wall.robin.compliance", n, "cm2.s/g", Feedthrough::None, "d(u.n)/dp of each node over the last step (Robin-Neumann coupling; 0 before the first step)"),
+            robin_ahead: t.output_vec("wall.robin.ahead.velocity", 3 * n, "cm/s", Feedthrough::None, "The velocity one more step as long as the last would reach under the load it held (explicit Robin-Neumann coupling; before the first step: wall.velocity)"),
             translation,
             rotation,
             center,
@@ -341,6 +349,7 @@ impl Model for MembraneFmu {
             robin_pressure: vec![0.0; n / 3],
             compliance: vec![0.0; n / 3],
             inertia: vec![0.0; n / 3],
+            ahead: vec![0.0; n],
             triangle_regions,
         };
         if fmu.snapshots.on() {
@@ -356,6 +365,7 @@ impl Model for MembraneFmu {
         io.set(v.swept_volume, self.wall.swept_volume());
         io.slice_mut(v.robin_pressure).copy_from_slice(&self.robin_pressure);
         io.slice_mut(v.robin_compliance).copy_from_slice(&self.compliance);
+        io.slice_mut(v.robin_ahead).copy_from_slice(&self.ahead);
         for d in 0..3 {
             io.set(v.ring_displacement.at(d), self.inlet.iter().map(|&i| s.y[3 * i + d]).sum::<f64>() / self.inlet.len() as f64);
         }
@@ -393,6 +403,7 @@ impl Model for MembraneFmu {
             *p = io.input_at(v.pressure.at(i), step.h);
         }
         self.wall.normal_compliance(step.h, &mut self.compliance);
+        self.wall.velocity_ahead(step.h, &self.force[1], &self.target[1], &mut self.ahead).map_err(|e| ModelError::Numerical(format!("membrane wall, the step ahead of t = {}: {e}", step.tc + step.h)))?;
         self.write_outputs(v, io);
         if let Some(k) = self.snapshots.due(step.tc + step.h) {
             self.snapshot(k)?;
@@ -401,7 +412,7 @@ impl Model for MembraneFmu {
     }
 
     fn save(&self) -> MembraneFmuState {
-        MembraneFmuState { wall: self.wall.state.clone(), snapshots: self.snapshots.written, robin_pressure: self.robin_pressure.clone(), compliance: self.compliance.clone() }
+        MembraneFmuState { wall: self.wall.state.clone(), snapshots: self.snapshots.written, robin_pressure: self.robin_pressure.clone(), compliance: self.compliance.clone(), ahead: self.ahead.clone() }
     }
 
     fn check_state(&self, s: &MembraneFmuState) -> Result<(), ModelError> {
@@ -409,7 +420,8 @@ impl Model for MembraneFmu {
         check_state_vector("y", &s.wall.y, now.y.len())?;
         check_state_vector("u", &s.wall.u, now.u.len())?;
         check_state_vector("robin_pressure", &s.robin_pressure, self.robin_pressure.len())?;
-        check_state_vector("compliance", &s.compliance, self.compliance.len())
+        check_state_vector("compliance", &s.compliance, self.compliance.len())?;
+        check_state_vector("ahead", &s.ahead, self.ahead.len())
     }
 
     fn restore(&mut self, s: &MembraneFmuState) {
@@ -417,6 +429,7 @@ impl Model for MembraneFmu {
         self.snapshots.written = s.snapshots;
         self.robin_pressure.clone_from(&s.robin_pressure);
         self.compliance.clone_from(&s.compliance);
+        self.ahead.clone_from(&s.ahead);
     }
 
     /// The mesh file, under the path the config names, and the wall as VTU for other tools.

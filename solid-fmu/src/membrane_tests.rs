@@ -257,3 +257,37 @@ fn the_fluid_inertia_taken_into_the_step_gives_the_step_with_the_whole_load() {
     eprintln!("with the fluid's inertia in the step: velocity {diff:.2e} from the plain step (scale {scale:.3e})");
     assert!(scale > 0.0 && diff < 1e-10 * scale, "{diff:e}");
 }
+
+#[test]
+fn the_velocity_ahead_is_the_next_step_under_the_held_load_and_leaves_the_state() {
+    // Explicit Robin–Neumann hands the fluid the wall's velocity at the end of the step ahead
+    // under the load it holds. From one step under the fluid's inertia β, it must be what a
+    // second step would give when its load starts where the first ended (f_end − β u) and
+    // stays there.
+    let m = tube(12, 10);
+    let (nodes, triangles) = (m.wall_points(), m.wall_surface());
+    let patches = uniform(triangles.len(), Patch { h: H, k_s: 1e5, c_s: 300.0, p0: 0.0 });
+    let make = || Membrane::new(MembraneParams::default(), nodes.clone(), triangles.clone(), &patches, &[], &[]).unwrap();
+    let (mut wall, mut twin) = (make(), make());
+    let dt = 1e-4;
+    let start = pressure_force(&nodes, &triangles, 500.0);
+    let end: Vec<f64> = pressure_force(&nodes, &triangles, 1000.0).iter().enumerate().map(|(i, f)| f * (1.0 + 0.1 * (i as f64).sin())).collect();
+    let zero = vec![0.0; end.len()];
+    let beta: Vec<f64> = (0..nodes.len()).map(|i| 50.0 + i as f64).collect();
+    for w in [&mut wall, &mut twin] {
+        w.set_fluid_inertia(&beta);
+        w.step(dt, &start, &end, &zero, &zero).unwrap();
+    }
+    let before = wall.state.clone();
+    let mut ahead = vec![0.0; end.len()];
+    wall.velocity_ahead(dt, &end, &zero, &mut ahead).unwrap();
+    assert_eq!(wall.state, before, "the state is not changed");
+    let held: Vec<f64> = (0..end.len()).map(|j| end[j] - beta[j / 3] * twin.state.u[j]).collect();
+    twin.step(dt, &held, &end, &zero, &zero).unwrap();
+    let scale = twin.state.u.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    let diff = twin.state.u.iter().zip(&ahead).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let moved = before.u.iter().zip(&ahead).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    eprintln!("the velocity ahead: {diff:.2e} from the step taken (scale {scale:.3e}; it moved {moved:.3e} from the step's end velocity)");
+    assert!(scale > 0.0 && diff <= 1e-12 * scale, "{diff:e}");
+    assert!(moved > 1e-3 * scale, "the wall keeps moving under the held load");
+}

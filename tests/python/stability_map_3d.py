@@ -10,7 +10,8 @@ iterations per step. Dirichlet–Neumann (the wall's velocity to the fluid) and 
 
 Writes docs/stability-3d.csv, docs/stability-3d.md and docs/stability-3d.png.
 Run with `cargo xtask stability --three-d` (about 15 minutes on one core; FSI_STABILITY_WORKERS=2
-for two). `python tests/python/stability_map_3d.py --tables` redraws the page and chart from the CSV.
+for two). `python tests/python/stability_map_3d.py --tables` redraws the page and chart from the CSV;
+`--only SCHEME [SCHEME ...]` reruns those schemes' cells and keeps the CSV's other rows.
 """
 
 import csv
@@ -86,16 +87,21 @@ def run(scene, case):
     }
 
 
-def main():
+def main(only=None):
+    if only and (unknown := [s for s in only if s not in SCHEMES]):
+        raise SystemExit(f"--only: unknown scheme {unknown} (schemes: {', '.join(SCHEMES)})")
+    kept = [r for r in read_csv() if r["scheme"] not in only] if only else []
     with tempfile.TemporaryDirectory() as folder:
         scene = scene_with_mesh(folder, "tube-3d-supported.toml", "map", MESH)
         package(scene)
-        cases = [(dt, ratio, k_s, s) for dt in DTS for ratio in RATIOS for k_s in KS for s in SCHEMES]
+        cases = [(dt, ratio, k_s, s) for dt in DTS for ratio in RATIOS for k_s in KS for s in SCHEMES if not only or s in only]
         with ThreadPoolExecutor(max_workers=WORKERS) as pool:
             rows = []
             for k, r in enumerate(pool.map(lambda c: run(scene, c), cases)):
                 rows.append(r)
                 print(f"[{k + 1}/{len(cases)}] Δt {r['dt']:g}, ratio {r['ratio']:g}, k_s {r['k_s']:g}, {r['scheme']}: {r['status']} {r['iterations_mean']}", flush=True)
+    order = {(dt, ratio, k_s, s): k for k, (dt, ratio, k_s, s) in enumerate((dt, ratio, k_s, s) for dt in DTS for ratio in RATIOS for k_s in KS for s in SCHEMES)}
+    rows = sorted(kept + rows, key=lambda r: order[(r["dt"], r["ratio"], r["k_s"], r["scheme"])])
     DOCS.mkdir(exist_ok=True)
     with open(DOCS / "stability-3d.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
@@ -158,13 +164,19 @@ def write_chart(rows):
     fig.savefig(DOCS / "stability-3d.png", dpi=110)
 
 
+def read_csv():
+    numbers = {"dt": float, "ratio": float, "k_s": float, "kappa": float, "steps": int}
+    return [{k: numbers[k](v) if k in numbers else v for k, v in r.items()} for r in csv.DictReader(open(DOCS / "stability-3d.csv"))]
+
+
 def tables_from_csv():
     """Redraw the page and the chart from docs/stability-3d.csv, without running."""
-    numbers = {"dt": float, "ratio": float, "k_s": float, "kappa": float, "steps": int}
-    rows = [{k: numbers[k](v) if k in numbers else v for k, v in r.items()} for r in csv.DictReader(open(DOCS / "stability-3d.csv"))]
+    rows = read_csv()
     write_markdown(rows)
     write_chart(rows)
 
 
 if __name__ == "__main__":
-    sys.exit(tables_from_csv() if sys.argv[1:] == ["--tables"] else main())
+    if sys.argv[1:] == ["--tables"]:
+        sys.exit(tables_from_csv())
+    sys.exit(main(sys.argv[2:] if sys.argv[1:2] == ["--only"] else None))

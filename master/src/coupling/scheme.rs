@@ -143,6 +143,12 @@ impl Coupling {
         &self.x
     }
 
+    /// After `start_step`: values that sources give for the step's end themselves (explicit
+    /// Robin–Neumann's step-ahead outputs, `bind::Link::ahead`) replace the predicted ones.
+    pub fn take_ahead(&mut self, write: impl FnOnce(&mut [f64])) {
+        write(&mut self.x);
+    }
+
     /// Where the group's pass writes its image of the iterate.
     pub fn image_mut(&mut self) -> &mut Vec<f64> {
         &mut self.x_tilde
