@@ -139,6 +139,8 @@ pub(crate) fn restore(runner: &mut Runner, dir: &Path, identity: &Identity) -> R
         l.at_tc = v.clone();
         l.has_end = false;
     }
+    let at = crate::failure::At { step: state.step, t: runner.time_of_step(state.step), iteration: 0, init: false };
+    runner.read_ahead(at)?;
     runner.coupling.restore(&state.coupling);
     Ok(state)
 }

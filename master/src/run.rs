@@ -234,14 +234,7 @@ impl Runner {
             }
         }
         let factor = ls.link.factor;
-        if let Some(p) = &ls.link.ahead {
-            let comp = &self.components[p.component];
-            values::get(&comp.slave, p.kind, &p.vrs, &mut ls.ahead).map_err(|e| call_failed(&comp.name, at, e))?;
-            if let Some(k) = ls.ahead.iter().position(|v| !v.is_finite()) {
-                return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} at {at}", p.name, k + 1, comp.name, ls.ahead[k])));
-            }
-            ls.ahead.iter_mut().for_each(|v| *v *= factor);
-        }
+        read_ahead(ls, &self.components, at)?;
         let target = if end {
             ls.has_end = true;
             &mut ls.at_end
@@ -250,6 +243,15 @@ impl Runner {
         };
         for (t, b) in target.iter_mut().zip(&ls.buf) {
             *t = factor * b;
+        }
+        Ok(())
+    }
+
+    /// After a restart: the links' values ahead as the restored components give them (they are
+    /// part of the components' states, not of the master's).
+    pub fn read_ahead(&mut self, at: At) -> Result<(), Failure> {
+        for ls in &mut self.links {
+            read_ahead(ls, &self.components, at)?;
         }
         Ok(())
     }
@@ -414,6 +416,19 @@ impl Runner {
             (true, false) => format!("implicit {:?}, {}", self.mode, self.coupling.acceleration_name()).to_lowercase(),
         }
     }
+}
+
+/// A link's value ahead (`Link::ahead`), if it has one, factor applied.
+fn read_ahead(ls: &mut LinkState, components: &[Component], at: At) -> Result<(), Failure> {
+    let Some(p) = &ls.link.ahead else { return Ok(()) };
+    let comp = &components[p.component];
+    values::get(&comp.slave, p.kind, &p.vrs, &mut ls.ahead).map_err(|e| call_failed(&comp.name, at, e))?;
+    if let Some(k) = ls.ahead.iter().position(|v| !v.is_finite()) {
+        return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} at {at}", p.name, k + 1, comp.name, ls.ahead[k])));
+    }
+    let factor = ls.link.factor;
+    ls.ahead.iter_mut().for_each(|v| *v *= factor);
+    Ok(())
 }
 
 /// The interface links' values, in order: at the start of the step, or at its end.

@@ -3,7 +3,8 @@
 //! on a Gmsh mesh of it, scenes/tube-3d-gmsh.toml, also read from SimVascular's layout), the
 //! fluid's volume change against the wall's swept volume, the supported variant, and the
 //! coupling: IQN-ILS against Aitken at Δt = 1e-4 (iterations pinned), explicit coupling
-//! diverging, and Robin–Neumann converging without acceleration.
+//! diverging, Robin–Neumann converging without acceleration, and explicit Robin–Neumann with
+//! the wall's velocity ahead staying stable (and restarting to the same bits).
 
 mod common;
 
@@ -235,4 +236,25 @@ fn explicit_robin_neumann_with_the_wall_s_velocity_ahead_stays_stable() {
     // Measured: 0.366 and 0.102, peak 1.39e4 (the implicit run: 1.50e4).
     assert!(pressure < 0.45 && displacement < 0.15, "{pressure} {displacement}");
     assert!(peak < 2e4, "bounded: {peak}");
+}
+
+#[test]
+fn an_explicit_robin_neumann_run_restarts_to_the_same_bits() {
+    // The velocity ahead is the wall's output, held in its FMU state and not in the master's:
+    // a restart reads it again from the restored wall before its first step.
+    let dir = scratch("tube-3d-robin-explicit-restart");
+    let short = ["--set", "time.stop=0.002", "--set", "coupling.scheme=explicit", "--set", "coupling.interface=robin-neumann"];
+    let plain = dir.join("plain");
+    let out = run(&scene("tube-3d"), &plain, &short);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let resumed = dir.join("resumed");
+    let out = run(&scene("tube-3d"), &resumed, &[&short[..], &["--checkpoint-every", "10"]].concat());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = master(&["run", "--restart", resumed.to_str().unwrap(), "--quiet"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(summary(&resumed)["restarted_from_step"], 10);
+    for f in ["series.csv", "coupling.csv"] {
+        let read = |d: &std::path::Path| std::fs::read(d.join(f)).unwrap();
+        assert!(read(&plain) == read(&resumed), "{f} differs after the restart");
+    }
 }

@@ -125,6 +125,7 @@ def write_markdown(rows):
         "converge for ω < 2/(1 + κ). RN: Robin–Neumann (`coupling.interface = \"robin-neumann\"`). First relaxation",
         "0.01 for the Dirichlet–Neumann accelerations (as in 1D), 0.5 for Robin–Neumann with IQN-ILS. Explicit runs",
         "(predictor 1) have no residual limit: ✗ n means the values blew up after n completed steps, 1.0 that they did not.",
+        "RN explicit takes the wall's velocity ahead (docs/fsi-3d.md), so its predictor has no effect.",
         "",
     ]
     lines += tables(rows, DTS, RATIOS, KS, SCHEMES, MAX_ITERATIONS)
@@ -179,4 +180,8 @@ def tables_from_csv():
 if __name__ == "__main__":
     if sys.argv[1:] == ["--tables"]:
         sys.exit(tables_from_csv())
+    if sys.argv[1:2] == ["--only"] and not sys.argv[2:]:
+        raise SystemExit(f"--only needs the schemes to rerun (schemes: {', '.join(SCHEMES)})")
+    if sys.argv[1:] and sys.argv[1] != "--only":
+        raise SystemExit(f"unknown argument {sys.argv[1]!r}: give --tables, --only SCHEME ..., or nothing for the whole map")
     sys.exit(main(sys.argv[2:] if sys.argv[1:2] == ["--only"] else None))
