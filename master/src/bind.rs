@@ -63,9 +63,9 @@ pub struct Link {
     /// A Robin-data link that `coupling.interface = "robin-neumann"` added: the index of the
     /// link whose Robin data it carries.
     pub robin_of: Option<usize>,
-    /// Under explicit Robin–Neumann, the source's own value for the end of the step,
+    /// Under Robin–Neumann, the source's own value for the end of the step,
     /// `a.P.robin.ahead.x` for `a.P.x` where a offers it (`robin_ahead`): it takes the place
-    /// of the predicted one.
+    /// of the predicted one as the step's first iterate.
     pub ahead: Option<Port>,
 }
 
@@ -252,14 +252,13 @@ pub fn bind(loaded: &LoadedScene, places: &Places) -> Result<Bound, SceneError> 
             wired.push(Link { from, to, factor: 1.0, robin_of: Some(parent), ahead: None });
         }
         links.extend(wired);
-        if scene.coupling.scheme == Scheme::Explicit {
-            for (i, ahead) in robin_ahead(&links, &group, &indices) {
-                let from = port(&Spanned::new(span.clone(), ahead), Causality::Output, false)?;
-                if from.vrs.len() != links[i].from.vrs.len() {
-                    return Err(err(&span, format!("'{}' has {} elements, '{}' {}: a step-ahead output must match its field", from.name, from.vrs.len(), links[i].from.name, links[i].from.vrs.len())));
-                }
-                links[i].ahead = Some(from);
+        // The first iterate of a step, explicit or implicit: the source's own value ahead.
+        for (i, ahead) in robin_ahead(&links, &group, &indices) {
+            let from = port(&Spanned::new(span.clone(), ahead), Causality::Output, false)?;
+            if from.vrs.len() != links[i].from.vrs.len() {
+                return Err(err(&span, format!("'{}' has {} elements, '{}' {}: a step-ahead output must match its field", from.name, from.vrs.len(), links[i].from.name, links[i].from.vrs.len())));
             }
+            links[i].ahead = Some(from);
         }
     }
 
@@ -376,11 +375,13 @@ fn robin_links(links: &[Link], group: &[usize], components: &[BoundComponent], i
     Ok(out)
 }
 
-/// Explicit Robin–Neumann: the connections within the group whose source offers its own value
-/// for the end of the step ahead, as (link, "a.P.robin.ahead.x") for `a.P.x`. With no
-/// subiteration, the receiver's step must see the source's answer over that step to its Robin
-/// data; the value at the start of the step, held, is a step late (solid-membrane's wall
-/// velocity: docs/fsi-3d.md). A naming rule only, like `robin_links`.
+/// Robin–Neumann: the connections within the group whose source offers its own value for the
+/// end of the step ahead, as (link, "a.P.robin.ahead.x") for `a.P.x`. That value is the step's
+/// first iterate. With no subiteration (explicit coupling) the receiver's step must see the
+/// source's answer over that step to its Robin data, and the value at the start of the step,
+/// held, is a step late (solid-membrane's wall velocity: docs/fsi-3d.md); with subiterations
+/// the first pass is that explicit step, and the iteration starts from it. A naming rule
+/// only, like `robin_links`.
 fn robin_ahead(links: &[Link], group: &[usize], indices: &[HashMap<&str, usize>]) -> Vec<(usize, String)> {
     let mut out = Vec::new();
     for (i, l) in links.iter().enumerate() {

@@ -203,9 +203,18 @@ fn robin_neumann_converges_with_the_plain_fixed_point_where_dirichlet_neumann_di
         eprintln!("tube-3d, Robin-Neumann: {iterations} iterations in 30 steps; probe {k} pressure {d:.2e} from Dirichlet-Neumann");
         assert!(d < 5e-4, "probe {k}: {d}");
     }
-    // Pinned: 8.13 per step, against 9.50 for Dirichlet–Neumann with IQN-ILS (above); 9.00
-    // with the wall's compliance alone, without the fluid's inertia in the wall's step.
-    assert_eq!(iterations, 244);
+    // Pinned: 7.97 per step, against 9.50 for Dirichlet–Neumann with IQN-ILS (above); 8.13
+    // before each step started from the wall's velocity ahead; 9.00 with the wall's
+    // compliance alone, without the fluid's inertia in the wall's step.
+    assert_eq!(iterations, 239);
+
+    // With IQN-ILS on top, starting from the wall's velocity ahead (the explicit
+    // Robin–Neumann step as the first pass): 6.10 per step, against 9.50 for
+    // Dirichlet–Neumann with IQN-ILS.
+    let accelerated = scratch("tube-3d-robin-iqn-ils");
+    let out = run(&scene("tube-3d"), &accelerated, &["--set", "time.stop=0.003", "--set", "coupling.interface=robin-neumann"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(summary(&accelerated)["iterations_total"], 183);
 }
 
 #[test]

@@ -3,8 +3,13 @@ the membrane wall, serial IQN-ILS, tolerance 1e-6) on tubes refined in all three
 (around, rings, along) = (4r, r, 10r), for the first 1 ms (10 steps of 1e-4 s, the pulse
 entering): time per coupled step with all its iterations, by component, the iterations, and
 the peak resident memory of the whole run (GNU time's maximum RSS over the master process
-tree). Run with `cargo xtask bench --fsi-scaling`; the table goes to stdout (docs/fluid-3d.md)."""
+tree). Run with `cargo xtask bench --fsi-scaling`; the table goes to stdout (docs/fluid-3d.md).
 
+    python bench_fsi_scaling.py [--levels R ...] [--set KEY=VALUE ...]
+
+runs only the levels given, each with the overrides (`--set coupling.interface=robin-neumann`)."""
+
+import argparse
 import json
 import math
 import subprocess
@@ -17,24 +22,33 @@ from run_output import ROOT, scene_with_mesh, tube_nodes
 LEVELS = [5, 7, 9, 11, 14]
 
 
-def run(scene, out):
+def run(scene, out, sets):
     """Package and run the scene; its summary and the peak RSS (MB) of the run."""
     args = ["/usr/bin/time", "-f", "%M", "cargo", "xtask", "run", str(scene), "--out", str(out), "--quiet", "--set", "time.stop=0.001"]
+    for s in sets:
+        args += ["--set", s]
     done = subprocess.run(args, capture_output=True, cwd=ROOT, text=True)
     rss = float(done.stderr.strip().splitlines()[-1]) / 1024.0
     return json.loads((Path(out) / "summary.json").read_text()), rss
 
 
-def main():
+def main(argv):
+    parser = argparse.ArgumentParser(description="The coupled 3D tube's step time and memory by mesh level.")
+    parser.add_argument("--levels", type=int, nargs="+", default=LEVELS, help=f"refinement levels r (default {LEVELS})")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="an override for every run")
+    args = parser.parse_args(argv)
+    sets, levels = args.set, args.levels
+    if sets:
+        print(f"overrides: {' '.join(sets)}\n")
     print("| r | fluid nodes | status | iterations per step | fluid (s/step) | wall (s/step) | master (s/step) | coupled step (s) | peak RSS (MB) |")
     print("|---|---|---|---|---|---|---|---|---|")
     points = []
     with tempfile.TemporaryDirectory() as folder:
-        for r in LEVELS:
+        for r in levels:
             mesh = (4 * r, r, 10 * r)
             nodes = tube_nodes(mesh)
             scene = scene_with_mesh(folder, "tube-3d.toml", f"r{r}", mesh)
-            s, rss = run(scene, Path(folder) / f"run-{r}")
+            s, rss = run(scene, Path(folder) / f"run-{r}", sets)
             steps = max(s["steps"], 1)
             part = {c["name"]: c["seconds"] / steps for c in s["time_in_components_s"]}
             total = s["wall_time_s"] / steps
@@ -46,10 +60,12 @@ def main():
             if 4000 <= nodes <= 120000:
                 points.append((math.log(nodes), math.log(total)))
     n = len(points)
+    if n < 2:
+        return
     mx, my = sum(p[0] for p in points) / n, sum(p[1] for p in points) / n
     slope = sum((p[0] - mx) * (p[1] - my) for p in points) / sum((p[0] - mx) ** 2 for p in points)
     print(f"\ncost exponent of a coupled step, 5k to 110k fluid nodes (log-log least squares): {slope:.2f}")
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))

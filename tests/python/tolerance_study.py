@@ -6,7 +6,8 @@ pressure's relative L2 difference from the reference, and the wave speed.
 
     python tolerance_study.py [scene.toml] [--set KEY=VALUE ...]
 
-prints a Markdown table (about 3 minutes for tube-3d on 2 cores)."""
+prints a Markdown table (about 10 minutes for tube-3d on 2 cores). RN: Robin–Neumann
+(`coupling.interface = "robin-neumann"`), whose step starts from the wall's velocity ahead."""
 
 import re
 import sys
@@ -19,9 +20,15 @@ from mesh_study import wave_speed
 from run_output import ROOT, read_series, run_scene
 
 TOLERANCES = [1e-3, 1e-4, 1e-6]
+RN = ["coupling.interface=robin-neumann"]
 METHODS = {
     "IQN-ILS": ["coupling.acceleration=iqn-ils"],
+    "IQN-IMVJ": ["coupling.acceleration=iqn-imvj"],
     "Aitken": ["coupling.acceleration=aitken", "coupling.max_iterations=200"],
+    "RN constant 1": RN + ["coupling.acceleration=constant", "coupling.omega=1"],
+    "RN Aitken": RN + ["coupling.acceleration=aitken"],
+    "RN IQN-ILS": RN + ["coupling.acceleration=iqn-ils"],
+    "RN IQN-IMVJ": RN + ["coupling.acceleration=iqn-imvj"],
 }
 OUTLET = "fluid.probe[5].pressure"
 
