@@ -80,7 +80,8 @@ fn the_pressure_wave_tube_with_a_ring_that_has_inertia_takes_fewer_iterations() 
     eprintln!("tube-1d, Robin-Neumann: {} iterations, pressure {d:.2e} from Dirichlet-Neumann at 1e-12", iterations(&robin));
     // Measured 1.1e-7; the scene's own Dirichlet–Neumann run at the same 1e-9 is 8.2e-5 away.
     assert!(d < 1e-6, "{d}");
-    assert_eq!(iterations(&robin), 1600);
+    // 1201 (3.00 per step) since each step starts from the ring's area ahead; 1600 before.
+    assert_eq!(iterations(&robin), 1201);
 }
 
 #[test]

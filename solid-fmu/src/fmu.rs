@@ -3,8 +3,9 @@
 //!
 //! Inputs: `wall.pressure[N]`. Outputs: `wall.area[N]`, `wall.area_rate[N]`,
 //! `probe[k].displacement`, and the Robin data of the last step for Robin–Neumann coupling:
-//! `wall.robin.pressure[N]` (the pressure the area answers) and `wall.robin.compliance[N]`
-//! (∂A/∂p there).
+//! `wall.robin.pressure[N]` (the pressure the area answers), `wall.robin.compliance[N]`
+//! (∂A/∂p there) and `wall.robin.ahead.area[N]` (the area one more step under that pressure
+//! would reach: the step's first iterate under Robin–Neumann, docs/tube-1d.md).
 
 use fmi::model_description::table::{Feedthrough, Range, RealVar, RealVec, VariableTable};
 use fmi::model_description::ModelInfo;
@@ -130,6 +131,7 @@ pub struct RingFmuState {
     wall: RingState,
     p_end: Vec<f64>,
     compliance: Vec<f64>,
+    ahead: Vec<f64>,
 }
 
 #[derive(Clone)]
@@ -140,6 +142,7 @@ pub struct Vars {
     area_rate: RealVec,
     robin_pressure: RealVec,
     robin_compliance: RealVec,
+    robin_ahead: RealVec,
     probes: Vec<RealVar>,
     r0: RealVar,
     r_end: RealVar,
@@ -163,6 +166,30 @@ pub struct RingFmu {
     /// ∂A/∂p of the last step; before the first, at rest (0 for the ring with inertia, whose
     /// compliance depends on the step's Δt).
     compliance: Vec<f64>,
+    /// The area one more step as long as the last would reach under `p_end` held (`ahead`).
+    ahead: Vec<f64>,
+}
+
+impl RingFmu {
+    /// The area at the end of one more step of length dt under the end pressure held. The
+    /// laws without inertia answer the pressure at once: their area now. The ring with
+    /// inertia takes the step from its state, which is then put back.
+    fn step_ahead(&mut self, dt: f64) -> Result<(), ModelError> {
+        if self.law == 0 {
+            let now = self.wall.state.clone();
+            let stepped = self.wall.step(&self.p_end, &self.p_end, dt);
+            for (i, a) in self.ahead.iter_mut().enumerate() {
+                *a = self.wall.area(i);
+            }
+            self.wall.state = now;
+            stepped.map_err(|e| ModelError::Input { name: "communicationStepSize".into(), message: e.to_string() })?;
+        } else {
+            for (i, a) in self.ahead.iter_mut().enumerate() {
+                *a = self.wall.area(i);
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Model for RingFmu {
@@ -209,6 +236,7 @@ impl Model for RingFmu {
         let area_rate = t.output_vec("wall.area_rate", n, "cm2/s", Feedthrough::None, "Rate of the lumen area at each node");
         let robin_pressure = t.output_vec("wall.robin.pressure", n, "dyn/cm2", Feedthrough::None, "The end-of-step pressure the area answers (Robin-Neumann coupling)");
         let robin_compliance = t.output_vec("wall.robin.compliance", n, "cm4/dyn", Feedthrough::None, "dA/dp of the last step at its end (Robin-Neumann coupling); before the first step at rest, 0 for law = 0");
+        let robin_ahead = t.output_vec("wall.robin.ahead.area", n, "cm2", Feedthrough::None, "The area one more step as long as the last would reach under wall.robin.pressure (Robin-Neumann coupling; before the first step: wall.area)");
         let probes = (0..config.grid.probes.len())
             .map(|k| t.output(&format!("probe[{}].displacement", k + 1), "cm", Feedthrough::None, "Radial displacement at the probe's axial position"))
             .collect();
@@ -235,7 +263,7 @@ impl Model for RingFmu {
                 )
             })
             .collect();
-        Vars { config: config.clone(), pressure, area, area_rate, robin_pressure, robin_compliance, probes, r0, r_end, h, e, nu, rho_s, g, k_end, law, support }
+        Vars { config: config.clone(), pressure, area, area_rate, robin_pressure, robin_compliance, robin_ahead, probes, r0, r_end, h, e, nu, rho_s, g, k_end, law, support }
     }
 
     fn initialize(v: &Vars, io: &Io, _t0: f64, _ctx: &Context) -> Result<Self, ModelError> {
@@ -259,7 +287,8 @@ impl Model for RingFmu {
         let (law, p_rest) = (io.integer(v.law), support.p0.clone());
         let wall = RingWall::new(params, &c.grid, support);
         let compliance = (0..n).map(|i| if law == 0 { 0.0 } else { wall.compliance(i, law, p_rest[i], f64::NAN) }).collect();
-        Ok(RingFmu { wall, law, p_start: vec![0.0; n], p_end: p_rest, compliance })
+        let ahead = (0..n).map(|i| wall.area(i)).collect();
+        Ok(RingFmu { wall, law, p_start: vec![0.0; n], p_end: p_rest, compliance, ahead })
     }
 
     fn write_outputs(&self, v: &Vars, io: &mut Io) {
@@ -268,6 +297,7 @@ impl Model for RingFmu {
             io.set(v.area_rate.at(i), self.wall.area_rate(i));
             io.set(v.robin_pressure.at(i), self.p_end[i]);
             io.set(v.robin_compliance.at(i), self.compliance[i]);
+            io.set(v.robin_ahead.at(i), self.ahead[i]);
         }
         for (k, &z) in v.config.grid.probes.iter().enumerate() {
             io.set(v.probes[k], self.wall.displacement_at(z));
@@ -291,12 +321,13 @@ impl Model for RingFmu {
         for i in 0..self.wall.nodes() {
             self.compliance[i] = self.wall.compliance(i, self.law, self.p_end[i], step.h);
         }
+        self.step_ahead(step.h)?;
         self.write_outputs(v, io);
         Ok(())
     }
 
     fn save(&self) -> RingFmuState {
-        RingFmuState { wall: self.wall.state.clone(), p_end: self.p_end.clone(), compliance: self.compliance.clone() }
+        RingFmuState { wall: self.wall.state.clone(), p_end: self.p_end.clone(), compliance: self.compliance.clone(), ahead: self.ahead.clone() }
     }
 
     fn check_state(&self, s: &RingFmuState) -> Result<(), ModelError> {
@@ -304,13 +335,15 @@ impl Model for RingFmu {
         check_state_vector("eta", &s.wall.eta, n)?;
         check_state_vector("velocity", &s.wall.velocity, n)?;
         check_state_vector("p_end", &s.p_end, n)?;
-        check_state_vector("compliance", &s.compliance, n)
+        check_state_vector("compliance", &s.compliance, n)?;
+        check_state_vector("ahead", &s.ahead, n)
     }
 
     fn restore(&mut self, s: &RingFmuState) {
         self.wall.state.clone_from(&s.wall);
         self.p_end.clone_from(&s.p_end);
         self.compliance.clone_from(&s.compliance);
+        self.ahead.clone_from(&s.ahead);
     }
 }
 
