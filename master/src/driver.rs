@@ -219,7 +219,9 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
                 break;
             }
         }
-        bar.inc(1);
+        if opts.progress {
+            bar.inc(1);
+        }
     }
     bar.finish_and_clear();
     series.flush().map_err(|e| io_failure(series.path(), e))?;

@@ -39,7 +39,10 @@ pub(crate) struct LinkState {
     /// The value at the end of the step, when `has_end` (kept allocated between steps).
     pub at_end: Vec<f64>,
     pub has_end: bool,
-    buf: Vec<f64>,
+    /// The source's values as last read, before the factor.
+    pub(crate) buf: Vec<f64>,
+    /// The input derivatives `set_inputs` hands over.
+    slopes: Vec<f64>,
     /// The source's own value for the end of the next step (`Link::ahead`), read with the
     /// link's value; empty for a link without one.
     ahead: Vec<f64>,
@@ -70,6 +73,9 @@ pub(crate) struct Runner {
     pub components: Vec<Component>,
     pub links: Vec<LinkState>,
     pub(crate) outputs: Vec<crate::bind::Port>,
+    /// Per output, a link that reads the same variables: its values are copied into the row
+    /// rather than read again (the link read them at the end of the step).
+    pub(crate) output_link: Vec<Option<usize>>,
     /// The numbers of one series.csv row, kept allocated between steps.
     pub(crate) row: Vec<f64>,
     pre: Vec<usize>,
@@ -164,19 +170,21 @@ impl Runner {
         }
         let same_output = |a: &Link, b: &Link| a.from.component == b.from.component && a.from.vrs == b.from.vrs && a.from.kind == b.from.kind;
         let same_output_as: Vec<Option<usize>> = (0..bound.links.len()).map(|l| (0..l).find(|&j| same_output(&bound.links[j], &bound.links[l]))).collect();
-        let links = bound
+        let links: Vec<LinkState> = bound
             .links
             .into_iter()
             .zip(same_output_as)
             .map(|(link, same_output_as)| {
                 let len = link.from.vrs.len();
                 let ahead = vec![0.0; link.ahead.as_ref().map_or(0, |p| p.vrs.len())];
-                LinkState { at_tc: vec![0.0; len], at_end: vec![0.0; len], has_end: false, buf: vec![0.0; len], ahead, same_output_as, link }
+                LinkState { at_tc: vec![0.0; len], at_end: vec![0.0; len], has_end: false, buf: vec![0.0; len], slopes: vec![0.0; len], ahead, same_output_as, link }
             })
             .collect();
+        let output_link = bound.outputs.iter().map(|p| links.iter().position(|l| l.link.from.component == p.component && l.link.from.vrs == p.vrs && l.link.from.kind == p.kind)).collect();
         let mut runner = Runner {
             components,
             links,
+            output_link,
             outputs: bound.outputs,
             row: Vec::new(),
             pre,
@@ -276,13 +284,13 @@ impl Runner {
             // Integer and Boolean inputs take no derivatives (they are piecewise constant).
             if comp.can_interpolate && kind == BaseType::Real {
                 if ls.has_end {
-                    for ((d, e), a) in ls.buf.iter_mut().zip(&ls.at_end).zip(&ls.at_tc) {
+                    for ((d, e), a) in ls.slopes.iter_mut().zip(&ls.at_end).zip(&ls.at_tc) {
                         *d = (e - a) / h;
                     }
                 } else {
-                    ls.buf.iter_mut().for_each(|d| *d = 0.0);
+                    ls.slopes.iter_mut().for_each(|d| *d = 0.0);
                 }
-                comp.slave.set_input_derivatives(vrs, &ls.buf).map_err(|e| call_failed(&comp.name, at, e))?;
+                comp.slave.set_input_derivatives(vrs, &ls.slopes).map_err(|e| call_failed(&comp.name, at, e))?;
             }
         }
         Ok(())

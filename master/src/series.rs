@@ -50,7 +50,7 @@ impl Runner {
         let mut digits = zmij::Buffer::new();
         line.push_str(digits.format(t));
         let at = At { step, t, iteration: 0, init: false };
-        for p in &self.outputs {
+        for (p, link) in self.outputs.iter().zip(&self.output_link) {
             let comp = &mut self.components[p.component];
             if p.kind == BaseType::String {
                 let texts = comp.timed(|s| s.get_string(&p.vrs)).map_err(|e| call_failed(&comp.name, at, e))?;
@@ -63,7 +63,10 @@ impl Runner {
             // The numbers go through a buffer that keeps its capacity from step to step.
             let cells = &mut self.row;
             cells.resize(p.vrs.len(), 0.0);
-            comp.timed(|s| values::get(s, p.kind, &p.vrs, cells)).map_err(|e| call_failed(&comp.name, at, e))?;
+            match link {
+                Some(l) => cells.copy_from_slice(&self.links[*l].buf),
+                None => comp.timed(|s| values::get(s, p.kind, &p.vrs, cells)).map_err(|e| call_failed(&comp.name, at, e))?,
+            }
             if let Some(k) = cells.iter().position(|v| !v.is_finite()) {
                 return Err(Failure::diverged(format!("output '{}' element {} of component '{}' is {} after step {} (t = {t})", p.name, k + 1, comp.name, cells[k], at.step)));
             }

@@ -2,6 +2,10 @@
 windkessel-0d scene (inflow feeding four rcr outlets) for 10^5 steps. Both drive the same
 .fmu files with the same steps and the same arithmetic, and must give the same results.
 
+Each side runs three times, alternating, and the fastest run of each is compared (the machine
+is small and noisy; the slowest runs are shown too). The master also runs with a series row
+only at the end, so that the cost of its output rows is measured rather than estimated.
+
 Run with `cargo xtask bench` (which packages the FMUs and builds the master first).
 """
 
@@ -75,8 +79,13 @@ def python_master(out_csv):
     return elapsed, np.array(rows)
 
 
-def rust_master(out_dir):
-    cmd = [MASTER, "run", str(ROOT / "scenes" / "windkessel-0d.toml"), "--out", str(out_dir), "--quiet", "--fmu-dir", str(FMU_DIR), "--set", f"time.stop={STEPS * H!r}"]
+REPEATS = 3
+
+
+def rust_master(out_dir, *sets):
+    cmd = [MASTER, "run", str(ROOT / "scenes" / "windkessel-0d.toml"), "--out", str(out_dir), "--quiet", "--overwrite", "--fmu-dir", str(FMU_DIR), "--set", f"time.stop={STEPS * H!r}"]
+    for s in sets:
+        cmd += ["--set", s]
     start = time.perf_counter()
     subprocess.run(cmd, check=True)
     elapsed = time.perf_counter() - start
@@ -86,22 +95,30 @@ def rust_master(out_dir):
 
 
 def main():
+    runs = {"rust": [], "quiet": [], "python": []}
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
-        rust_elapsed, summary, series = rust_master(d / "rust")
-        py_elapsed, rows = python_master(d / "python.csv")
+        for _ in range(REPEATS):
+            rust_elapsed, summary, series = rust_master(d / "rust")
+            runs["rust"].append((summary["wall_time_s"], rust_elapsed, summary))
+            # One series row, at the end: the loop without its output rows.
+            runs["quiet"].append(rust_master(d / "quiet", f"output.every={STEPS}")[1]["wall_time_s"])
+            py_elapsed, rows = python_master(d / "python.csv")
+            runs["python"].append(py_elapsed)
     assert summary["steps"] == STEPS, summary
     # Same steps, same results: the last row, and the whole pressure history.
     assert np.array_equal(series[1:, 0], rows[:, 0]), "time grids differ"
     worst = np.max(np.abs(series[1:, 2:] - rows[:, 2:]) / np.abs(rows[:, 2:]))
     assert worst < 1e-12, f"results differ by {worst}"
-    loop = summary["wall_time_s"]
+    loop, rust_elapsed, summary = min(runs["rust"], key=lambda r: r[0])
+    py_elapsed, quiet = min(runs["python"]), min(runs["quiet"])
     in_components = sum(c["seconds"] for c in summary["time_in_components_s"])
-    print(f"windkessel-0d, {STEPS} steps, 5 components (inflow + 4 rcr), results equal to {worst:.1e}")
-    print(f"Python FMU2Slave loop: {py_elapsed:.3f} s")
-    print(f"master run loop:       {loop:.3f} s (whole process with unpacking: {rust_elapsed:.3f} s)")
+    print(f"windkessel-0d, {STEPS} steps, 5 components (inflow + 4 rcr), results equal to {worst:.1e}; fastest of {REPEATS} runs each")
+    print(f"Python FMU2Slave loop: {py_elapsed:.3f} s (slowest {max(runs['python']):.3f})")
+    print(f"master run loop:       {loop:.3f} s (slowest {max(r[0] for r in runs['rust']):.3f}; whole process with unpacking: {rust_elapsed:.3f} s)")
     print(f"ratio Python / master: {py_elapsed / loop:.1f} (loop), {py_elapsed / rust_elapsed:.1f} (whole process)")
     print(f"master's own share of its run: {summary['time_in_master_s'] / loop:.1%} (components {in_components:.3f} s, master {summary['time_in_master_s']:.3f} s)")
+    print(f"output rows: the loop takes {quiet:.3f} s with one series row, so the rows are {(loop - quiet) / loop:.1%} of it")
 
 
 if __name__ == "__main__":
