@@ -7,6 +7,16 @@ use crate::scene::{LoadedScene, Scheme};
 /// Warnings about a bound scene.
 pub fn of(loaded: &LoadedScene, bound: &Bound) -> Vec<String> {
     let mut out = Vec::new();
+    // Under Robin–Neumann a field whose source gives its value ahead starts each step from it,
+    // and its Robin data from their present values: the predictor does not reach them.
+    let ahead: Vec<&str> = bound.links.iter().filter(|l| l.ahead.is_some()).map(|l| l.from.name.as_str()).collect();
+    if *loaded.scene.coupling.predictor.get_ref() > 0 && !ahead.is_empty() {
+        out.push(format!(
+            "coupling.predictor = {} does not act on {} or its Robin data: under coupling.interface = \"robin-neumann\" each step starts from the value its source gives for the step's end",
+            loaded.scene.coupling.predictor.get_ref(),
+            ahead.join(", ")
+        ));
+    }
     if loaded.scene.coupling.scheme != Scheme::Implicit {
         return out;
     }

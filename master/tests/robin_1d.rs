@@ -94,3 +94,15 @@ fn robin_neumann_without_robin_data_is_refused_by_name() {
     assert!(!out.status.success(), "{e}");
     assert!(e.contains("coupling.interface = \"robin-neumann\"") && e.contains("Robin data") && e.contains("robin.*"), "{e}");
 }
+
+#[test]
+fn a_predictor_that_robin_neumann_overrides_is_warned_about() {
+    // Each Robin–Neumann step of tube-1d starts from the ring's area ahead: a predictor set on
+    // the scene does not reach that field, and `check` says so.
+    let scene = root().join("scenes/tube-1d.toml");
+    let out = master(&["check", scene.to_str().unwrap(), "--set", "coupling.interface=robin-neumann", "--set", "coupling.predictor=2"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("warning: coupling.predictor = 2 does not act on wall.wall.area or its Robin data"), "{}", stderr(&out));
+    let out = master(&["check", scene.to_str().unwrap(), "--set", "coupling.interface=robin-neumann"]);
+    assert!(out.status.success() && !stderr(&out).contains("predictor"), "{}", stderr(&out));
+}

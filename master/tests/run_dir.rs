@@ -113,6 +113,13 @@ fn a_restart_brings_back_iqn_imvj_s_jacobian() {
     assert!(s["scheme"].as_str().unwrap().contains("iqn-imvj"), "{}", s["scheme"]);
 }
 
+#[test]
+fn a_robin_neumann_restart_starts_its_step_from_the_restored_area_ahead() {
+    // The area ahead is the ring's output, part of its FMU state: the master reads it again
+    // from the restored wall, and IQN-ILS's reused columns come back with the checkpoint.
+    restart_matches_the_uninterrupted_run("restart-robin", &["--set", "coupling.interface=robin-neumann"]);
+}
+
 /// tube-1d for 40 steps, and again with checkpoints every 15 steps restarted from step 30:
 /// both CSV files must be the same bytes. Returns the restarted run's summary.
 fn restart_matches_the_uninterrupted_run(name: &str, extra: &[&str]) -> serde_json::Value {

@@ -226,7 +226,9 @@ impl Model for RingFmu {
          without support the &beta; tube law p = p<sub>0</sub> + &beta;/A<sub>0</sub> (&radic;A &minus; &radic;A<sub>0</sub>), &beta; = &radic;&pi; E h/(1 &minus; &nu;<sup>2</sup>), of the 1D benchmarks of Boileau et al. (2015). \
          &nu; = 0.5, the incompressible wall of those benchmarks, is accepted.</p>\
          <p>For Robin&ndash;Neumann coupling the wall reports its Robin data after each step: <code>wall.robin.pressure</code>, the end-of-step \
-         pressure its area answers, and <code>wall.robin.compliance</code>, dA/dp there (the node's own response over the step for <code>law</code> = 0).</p>"
+         pressure its area answers, <code>wall.robin.compliance</code>, dA/dp there (the node's own response over the step for <code>law</code> = 0), \
+         and <code>wall.robin.ahead.area</code>, the area one more step as long as the last would reach under that pressure held (for <code>law</code> 1 and 2 \
+         the present area), which the master takes as a step's first iterate.</p>"
     }
 
     fn declare(t: &mut VariableTable, config: &RingConfig) -> Vars {
@@ -350,6 +352,30 @@ impl Model for RingFmu {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_area_ahead_is_one_more_step_under_the_held_pressure_and_leaves_the_state() {
+        let n = 21;
+        let grid = AxialGrid::new(n, 5.0, vec![]).unwrap();
+        let support = || Support { k_s: vec![1e5; n], c_s: vec![2e4; n], p0: vec![0.0; n] };
+        let p_end: Vec<f64> = (0..n).map(|i| 1e3 + 50.0 * (i as f64).sin()).collect();
+        let dt = 1e-4;
+        let mut ring = RingFmu { wall: RingWall::new(RingParams::default(), &grid, support()), law: 0, p_start: vec![0.0; n], p_end: p_end.clone(), compliance: vec![0.0; n], ahead: vec![0.0; n] };
+        ring.wall.step(&vec![0.0; n], &p_end, dt).unwrap();
+        let before = ring.wall.state.clone();
+        ring.step_ahead(dt).unwrap();
+        assert_eq!(ring.wall.state, before, "the state is put back");
+        let mut twin = RingWall::new(RingParams::default(), &grid, support());
+        twin.state = before.clone();
+        twin.step(&p_end, &p_end, dt).unwrap();
+        let areas: Vec<f64> = (0..n).map(|i| twin.area(i)).collect();
+        assert_eq!(ring.ahead, areas, "the step under the held pressure");
+        assert!((0..n).any(|i| ring.ahead[i] != ring.wall.area(i)), "the ring keeps moving under the held pressure");
+        // Without inertia the area answers the pressure at once: the area ahead is the present one.
+        ring.law = 2;
+        ring.step_ahead(dt).unwrap();
+        assert_eq!(ring.ahead, (0..n).map(|i| ring.wall.area(i)).collect::<Vec<_>>());
+    }
 
     fn config(regions: &str) -> Result<RingConfig, String> {
         toml::from_str::<RingConfig>(&format!("nodes = 11\nlength = 10.0\nregions = [{regions}]")).map_err(|e| e.message().to_string())

@@ -7,9 +7,9 @@
 //! for Robin–Neumann coupling `wall.pressure[N]` (the blood's pressure on each node, which
 //! the wall's Robin data answer) and the fluid's Robin data, `wall.robin.force[3N]` and
 //! `wall.robin.inertia[N]` (the force without its part −β u that moves with the wall, and β). Robin data out: `wall.robin.pressure[N]` (that pressure, as
-//! the last step took it), `wall.robin.compliance[N]` (∂(u·n̂)/∂p of each node) and, for
-//! explicit Robin–Neumann coupling, `wall.robin.ahead.velocity[3N]` (the velocity one more
-//! step under the held load would reach; `Membrane::velocity_ahead`).
+//! the last step took it), `wall.robin.compliance[N]` (∂(u·n̂)/∂p of each node) and
+//! `wall.robin.ahead.velocity[3N]` (the velocity one more step under the held load would
+//! reach, the first iterate of a Robin–Neumann step; `Membrane::velocity_ahead`).
 //! Outputs: `wall.velocity[3N]`, `wall.displacement[3N]`, `wall.swept_volume`,
 //! `inlet_ring.displacement[3]` (its mean), per probe the radial displacement, and per region
 //! the mean radial displacement.
@@ -236,7 +236,7 @@ impl Model for MembraneFmu {
             robin_inertia: t.input_vec("wall.robin.inertia", n, "g/s", 0.0, "The fluid's inertia per node: the end-of-step load is wall.robin.force minus it times the velocity (0: wall.force as given)"),
             robin_pressure: t.output_vec("wall.robin.pressure", n, "dyn/cm2", Feedthrough::None, "The wall.pressure the last step took (Robin-Neumann coupling)"),
             robin_compliance: t.output_vec("wall.robin.compliance", n, "cm2.s/g", Feedthrough::None, "d(u.n)/dp of each node over the last step (Robin-Neumann coupling; 0 before the first step)"),
-            robin_ahead: t.output_vec("wall.robin.ahead.velocity", 3 * n, "cm/s", Feedthrough::None, "The velocity one more step as long as the last would reach under the load it held (explicit Robin-Neumann coupling; before the first step: wall.velocity)"),
+            robin_ahead: t.output_vec("wall.robin.ahead.velocity", 3 * n, "cm/s", Feedthrough::None, "The velocity one more step as long as the last would reach under the load it held (Robin-Neumann coupling: a step's first iterate; before the first step: wall.velocity)"),
             translation,
             rotation,
             center,

@@ -37,7 +37,7 @@ def main(argv):
     parser.add_argument("--levels", type=int, nargs="+", default=LEVELS, help=f"refinement levels r (default {LEVELS})")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="an override for every run")
     args = parser.parse_args(argv)
-    sets, levels = args.set, args.levels
+    sets, levels = args.set, sorted(set(args.levels))
     if sets:
         print(f"overrides: {' '.join(sets)}\n")
     print("| r | fluid nodes | status | iterations per step | fluid (s/step) | wall (s/step) | master (s/step) | coupled step (s) | peak RSS (MB) |")
@@ -61,6 +61,7 @@ def main(argv):
                 points.append((math.log(nodes), math.log(total)))
     n = len(points)
     if n < 2:
+        print("\n(the cost exponent needs two levels with 4k to 120k fluid nodes)")
         return
     mx, my = sum(p[0] for p in points) / n, sum(p[1] for p in points) / n
     slope = sum((p[0] - mx) * (p[1] - my) for p in points) / sum((p[0] - mx) ** 2 for p in points)

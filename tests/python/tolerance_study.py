@@ -6,7 +6,7 @@ pressure's relative L2 difference from the reference, and the wave speed.
 
     python tolerance_study.py [scene.toml] [--set KEY=VALUE ...]
 
-prints a Markdown table (about 10 minutes for tube-3d on 2 cores). RN: Robin–Neumann
+prints a Markdown table (about 7 minutes for tube-3d on 2 cores). RN: Robin–Neumann
 (`coupling.interface = "robin-neumann"`), whose step starts from the wall's velocity ahead."""
 
 import re

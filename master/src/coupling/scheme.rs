@@ -143,8 +143,8 @@ impl Coupling {
         &self.x
     }
 
-    /// After `start_step`: values that sources give for the step's end themselves (explicit
-    /// Robin–Neumann's step-ahead outputs, `bind::Link::ahead`) replace the predicted ones.
+    /// After `start_step`: values that sources give for the step's end themselves
+    /// (Robin–Neumann's step-ahead outputs, `bind::Link::ahead`) replace the predicted ones.
     pub fn take_ahead(&mut self, write: impl FnOnce(&mut [f64])) {
         write(&mut self.x);
     }
