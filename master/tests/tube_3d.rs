@@ -209,12 +209,13 @@ fn robin_neumann_converges_with_the_plain_fixed_point_where_dirichlet_neumann_di
     assert_eq!(iterations, 239);
 
     // With IQN-ILS on top, starting from the wall's velocity ahead (the explicit
-    // Robin–Neumann step as the first pass): 6.10 per step, against 9.50 for
-    // Dirichlet–Neumann with IQN-ILS.
+    // Robin–Neumann step as the first pass): 6.20 per step, against 9.50 for
+    // Dirichlet–Neumann with IQN-ILS (183 before the Robin diagonal went into the pressure
+    // preconditioner: its solves stop at other iterates within their tolerance).
     let accelerated = scratch("tube-3d-robin-iqn-ils");
     let out = run(&scene("tube-3d"), &accelerated, &["--set", "time.stop=0.003", "--set", "coupling.interface=robin-neumann"]);
     assert!(out.status.success(), "{}", stderr(&out));
-    assert_eq!(summary(&accelerated)["iterations_total"], 183);
+    assert_eq!(summary(&accelerated)["iterations_total"], 186);
 }
 
 #[test]

@@ -127,6 +127,10 @@ pub struct Projection {
     /// and BDF weight of `pressure_key`.
     pressure_full: Vec<f64>,
     pressure_reduced: Vec<f64>,
+    /// The preconditioner's matrix: `pressure_reduced` with Robin–Neumann's diagonal on its
+    /// free rows, and the diagonal it was set up with (`setup_preconditioner`).
+    preconditioner: Vec<f64>,
+    preconditioned_robin: Option<Vec<(usize, f64)>>,
     pressure_key: Option<(f64, f64)>,
     gamma: f64,
     /// The parts of the pressure equation's right-hand side fixed by step 1.
@@ -284,6 +288,8 @@ impl Projection {
             pressure_solver,
             pressure_full: vec![0.0; nnz],
             pressure_reduced: vec![0.0; nnz],
+            preconditioner: vec![0.0; nnz],
+            preconditioned_robin: None,
             pressure_key: None,
             gamma: 0.0,
             pressure_base: vec![0.0; n],
@@ -352,6 +358,11 @@ impl Projection {
             self.pressure_key = None;
             self.setup_pressure(dt, a0)?;
             self.pressure_key = Some((dt, a0));
+        }
+        // The Robin diagonal is constant once Δt and the fluid's inertia are (from the second
+        // step on), so this sets the preconditioner up again only on the first steps.
+        if self.preconditioned_robin.as_ref() != Some(&self.robin_diagonal) {
+            self.setup_preconditioner()?;
         }
         let setup = clock.elapsed().as_secs_f64();
         let reuse = matches!(&self.cached, Some(k) if k.dt == dt && k.explicit == explicit && k.state == self.state);

@@ -7,7 +7,9 @@
 //! definite and wider than the pattern (Gᵀ W⁻¹ G couples neighbours' neighbours): it is
 //! never formed. G (a 3-vector per entry) is kept on the nodal pattern, A is applied from L
 //! and G in one sweep over the rows, and solved by CG preconditioned with the seam's solver
-//! set up on (γ + τ) L, which bounds it within a factor 1 + τ/γ.
+//! set up on (γ + τ) L, which bounds it within a factor 1 + τ/γ, plus Robin–Neumann's
+//! diagonal when there is one (without it, CG took a third more time per coupling iteration
+//! on tube-3d: docs/fsi-3d.md).
 
 use std::cell::RefCell;
 
@@ -137,7 +139,21 @@ impl Projection {
             self.pressure_reduced[self.pattern.diagonal_slot(j)] = 1.0;
         }
         self.lift_pressures.clear();
-        self.pressure_solver.setup(&self.pressure_reduced).map_err(|e| format!("pressure matrix ({}): {e}", self.backend.name()))
+        self.setup_preconditioner()
+    }
+
+    /// The preconditioner on `pressure_reduced` plus the Robin diagonal on the free rows.
+    pub(super) fn setup_preconditioner(&mut self) -> Result<(), String> {
+        self.preconditioned_robin = None;
+        self.preconditioner.copy_from_slice(&self.pressure_reduced);
+        for &(i, r) in &self.robin_diagonal {
+            if self.pressure_boundary[i] == u32::MAX {
+                self.preconditioner[self.pattern.diagonal_slot(i)] += r;
+            }
+        }
+        self.pressure_solver.setup(&self.preconditioner).map_err(|e| format!("pressure matrix ({}): {e}", self.backend.name()))?;
+        self.preconditioned_robin = Some(self.robin_diagonal.clone());
+        Ok(())
     }
 
     /// The right-hand side's part that step 1 fixes: Σ_K V_K (γ ∇pⁿ + ū)·∇φ_a.
