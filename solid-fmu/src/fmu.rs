@@ -168,6 +168,8 @@ pub struct RingFmu {
     compliance: Vec<f64>,
     /// The area one more step as long as the last would reach under `p_end` held (`ahead`).
     ahead: Vec<f64>,
+    /// The state `step_ahead` puts back, kept allocated between steps.
+    held: RingState,
 }
 
 impl RingFmu {
@@ -175,20 +177,19 @@ impl RingFmu {
     /// laws without inertia answer the pressure at once: their area now. The ring with
     /// inertia takes the step from its state, which is then put back.
     fn step_ahead(&mut self, dt: f64) -> Result<(), ModelError> {
-        if self.law == 0 {
-            let now = self.wall.state.clone();
-            let stepped = self.wall.step(&self.p_end, &self.p_end, dt);
-            for (i, a) in self.ahead.iter_mut().enumerate() {
-                *a = self.wall.area(i);
-            }
-            self.wall.state = now;
-            stepped.map_err(|e| ModelError::Input { name: "communicationStepSize".into(), message: e.to_string() })?;
-        } else {
-            for (i, a) in self.ahead.iter_mut().enumerate() {
-                *a = self.wall.area(i);
-            }
+        let inertia = self.law == 0;
+        let mut stepped = Ok(());
+        if inertia {
+            self.held.clone_from(&self.wall.state);
+            stepped = self.wall.step(&self.p_end, &self.p_end, dt);
         }
-        Ok(())
+        for (i, a) in self.ahead.iter_mut().enumerate() {
+            *a = self.wall.area(i);
+        }
+        if inertia {
+            std::mem::swap(&mut self.wall.state, &mut self.held);
+        }
+        stepped.map_err(|e| ModelError::Input { name: "communicationStepSize".into(), message: e.to_string() })
     }
 }
 
@@ -290,7 +291,8 @@ impl Model for RingFmu {
         let wall = RingWall::new(params, &c.grid, support);
         let compliance = (0..n).map(|i| if law == 0 { 0.0 } else { wall.compliance(i, law, p_rest[i], f64::NAN) }).collect();
         let ahead = (0..n).map(|i| wall.area(i)).collect();
-        Ok(RingFmu { wall, law, p_start: vec![0.0; n], p_end: p_rest, compliance, ahead })
+        let held = wall.state.clone();
+        Ok(RingFmu { wall, law, p_start: vec![0.0; n], p_end: p_rest, compliance, ahead, held })
     }
 
     fn write_outputs(&self, v: &Vars, io: &mut Io) {
@@ -360,7 +362,9 @@ mod tests {
         let support = || Support { k_s: vec![1e5; n], c_s: vec![2e4; n], p0: vec![0.0; n] };
         let p_end: Vec<f64> = (0..n).map(|i| 1e3 + 50.0 * (i as f64).sin()).collect();
         let dt = 1e-4;
-        let mut ring = RingFmu { wall: RingWall::new(RingParams::default(), &grid, support()), law: 0, p_start: vec![0.0; n], p_end: p_end.clone(), compliance: vec![0.0; n], ahead: vec![0.0; n] };
+        let wall = RingWall::new(RingParams::default(), &grid, support());
+        let held = wall.state.clone();
+        let mut ring = RingFmu { wall, law: 0, p_start: vec![0.0; n], p_end: p_end.clone(), compliance: vec![0.0; n], ahead: vec![0.0; n], held };
         ring.wall.step(&vec![0.0; n], &p_end, dt).unwrap();
         let before = ring.wall.state.clone();
         ring.step_ahead(dt).unwrap();

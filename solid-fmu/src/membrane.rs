@@ -356,7 +356,7 @@ impl Membrane {
         Ok(())
     }
 
-    /// Explicit Robin–Neumann: the velocity the wall would reach at the end of one more step
+    /// Robin–Neumann's first iterate: the velocity the wall would reach at the end of one more step
     /// of length dt from its state, under the load of the step it has just taken held
     /// (`force_end` and `target_end` as that step took them). The held load is the fluid's
     /// answer to the pressure the wall reports as its Robin pressure, so this velocity is the

@@ -233,22 +233,37 @@ fn the_normal_compliance_is_the_response_to_a_pressure_over_a_step() {
     assert!(worst < 1e-9, "{worst}");
 }
 
+/// Two like walls on a small supported tube, a step's start and end loads (the end one
+/// uneven), no edge targets, and a fluid inertia β per node.
+struct RobinCase {
+    plain: Membrane,
+    robin: Membrane,
+    dt: f64,
+    start: Vec<f64>,
+    end: Vec<f64>,
+    zero: Vec<f64>,
+    beta: Vec<f64>,
+}
+
+fn robin_case() -> RobinCase {
+    let m = tube(12, 10);
+    let (nodes, triangles) = (m.wall_points(), m.wall_surface());
+    let patches = uniform(triangles.len(), Patch { h: H, k_s: 1e5, c_s: 300.0, p0: 0.0 });
+    let make = || Membrane::new(MembraneParams::default(), nodes.clone(), triangles.clone(), &patches, &[], &[]).unwrap();
+    let start = pressure_force(&nodes, &triangles, 500.0);
+    let end: Vec<f64> = pressure_force(&nodes, &triangles, 1000.0).iter().enumerate().map(|(i, f)| f * (1.0 + 0.1 * (i as f64).sin())).collect();
+    let zero = vec![0.0; end.len()];
+    let beta = (0..nodes.len()).map(|i| 50.0 + i as f64).collect();
+    RobinCase { plain: make(), robin: make(), dt: 1e-4, start, end, zero, beta }
+}
+
 #[test]
 fn the_fluid_inertia_taken_into_the_step_gives_the_step_with_the_whole_load() {
     // A step under f_end, and from the same state a step under f_end + β u (u that step's end
     // velocity) with β taken implicitly: the same step, the β term being the identity
     // f_end − β u + β u. This is why Robin–Neumann's wall converges to Dirichlet–Neumann's.
-    let m = tube(12, 10);
-    let (nodes, triangles) = (m.wall_points(), m.wall_surface());
-    let patches = uniform(triangles.len(), Patch { h: H, k_s: 1e5, c_s: 300.0, p0: 0.0 });
-    let make = || Membrane::new(MembraneParams::default(), nodes.clone(), triangles.clone(), &patches, &[], &[]).unwrap();
-    let (mut plain, mut robin) = (make(), make());
-    let dt = 1e-4;
-    let start = pressure_force(&nodes, &triangles, 500.0);
-    let end: Vec<f64> = pressure_force(&nodes, &triangles, 1000.0).iter().enumerate().map(|(i, f)| f * (1.0 + 0.1 * (i as f64).sin())).collect();
-    let zero = vec![0.0; end.len()];
+    let RobinCase { mut plain, mut robin, dt, start, end, zero, beta } = robin_case();
     plain.step(dt, &start, &end, &zero, &zero).unwrap();
-    let beta: Vec<f64> = (0..nodes.len()).map(|i| 50.0 + i as f64).collect();
     let with_inertia: Vec<f64> = (0..end.len()).map(|j| end[j] + beta[j / 3] * plain.state.u[j]).collect();
     robin.set_fluid_inertia(&beta);
     robin.step(dt, &start, &with_inertia, &zero, &zero).unwrap();
@@ -260,20 +275,11 @@ fn the_fluid_inertia_taken_into_the_step_gives_the_step_with_the_whole_load() {
 
 #[test]
 fn the_velocity_ahead_is_the_next_step_under_the_held_load_and_leaves_the_state() {
-    // Explicit Robin–Neumann hands the fluid the wall's velocity at the end of the step ahead
+    // Robin–Neumann hands the fluid the wall's velocity at the end of the step ahead
     // under the load it holds. From one step under the fluid's inertia β, it must be what a
     // second step would give when its load starts where the first ended (f_end − β u) and
     // stays there.
-    let m = tube(12, 10);
-    let (nodes, triangles) = (m.wall_points(), m.wall_surface());
-    let patches = uniform(triangles.len(), Patch { h: H, k_s: 1e5, c_s: 300.0, p0: 0.0 });
-    let make = || Membrane::new(MembraneParams::default(), nodes.clone(), triangles.clone(), &patches, &[], &[]).unwrap();
-    let (mut wall, mut twin) = (make(), make());
-    let dt = 1e-4;
-    let start = pressure_force(&nodes, &triangles, 500.0);
-    let end: Vec<f64> = pressure_force(&nodes, &triangles, 1000.0).iter().enumerate().map(|(i, f)| f * (1.0 + 0.1 * (i as f64).sin())).collect();
-    let zero = vec![0.0; end.len()];
-    let beta: Vec<f64> = (0..nodes.len()).map(|i| 50.0 + i as f64).collect();
+    let RobinCase { plain: mut wall, robin: mut twin, dt, start, end, zero, beta } = robin_case();
     for w in [&mut wall, &mut twin] {
         w.set_fluid_inertia(&beta);
         w.step(dt, &start, &end, &zero, &zero).unwrap();
