@@ -27,9 +27,62 @@ pub fn relax(x0: f64, g0: f64, g1: f64, tau: f64, h: f64) -> f64 {
     if tau == 0.0 {
         return g1;
     }
-    let a = h / tau;
-    let decay = (-a).exp();
-    decay * x0 + (-(-a).exp_m1()) * g0 + phi(a) * (g1 - g0)
+    Coefficients::new(h / tau).apply(x0, g0, g1)
+}
+
+/// The three weights of `relax` for one a = h/τ.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients {
+    a: f64,
+    decay: f64,
+    gain: f64,
+    phi: f64,
+}
+
+impl Coefficients {
+    pub fn new(a: f64) -> Coefficients {
+        Coefficients { a, decay: (-a).exp(), gain: -(-a).exp_m1(), phi: phi(a) }
+    }
+    pub fn apply(&self, x0: f64, g0: f64, g1: f64) -> f64 {
+        self.decay * x0 + self.gain * g0 + self.phi * (g1 - g0)
+    }
+}
+
+/// The coefficients of the last step, kept while a = h/τ repeats, as it does at a fixed step
+/// size: an outlet that steps in about 100 ns spent a third of it in `exp` and `expm1`. The
+/// values are those `relax` computes, bit for bit. A cache and not state: it is not saved,
+/// and it takes no part in comparing two models.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Memo(Option<Coefficients>);
+
+impl Memo {
+    /// `relax` for τ > 0, through the cache.
+    pub fn relax(&mut self, x0: f64, g0: f64, g1: f64, tau: f64, h: f64) -> f64 {
+        if tau == 0.0 {
+            return g1;
+        }
+        let a = h / tau;
+        let c = match self.0 {
+            Some(c) if c.a == a => c,
+            _ => *self.0.insert(Coefficients::new(a)),
+        };
+        c.apply(x0, g0, g1)
+    }
+
+    /// `phi(h / tau)`, from the cache when the last step had the same a.
+    pub fn phi(&self, h: f64, tau: f64) -> f64 {
+        let a = h / tau;
+        match self.0 {
+            Some(c) if c.a == a => c.phi,
+            _ => phi(a),
+        }
+    }
+}
+
+impl PartialEq for Memo {
+    fn eq(&self, _: &Memo) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]
@@ -52,6 +105,16 @@ mod tests {
         let (tau, x0, g0, k, h): (f64, f64, f64, f64, f64) = (0.7, 3.0, 1.0, 2.5, 0.9);
         let exact = g0 + k * h - tau * k + (x0 - g0 + tau * k) * (-h / tau).exp();
         assert!((relax(x0, g0, g0 + k * h, tau, h) - exact).abs() < 1e-14);
+    }
+
+    #[test]
+    fn the_memo_gives_relax_s_bits_and_follows_a_new_step_size() {
+        let mut memo = Memo::default();
+        for (x0, tau, h) in [(3.0, 0.7, 0.9), (2.0, 0.7, 0.9), (2.0, 0.7, 0.1), (2.0, 0.3, 0.1), (1.0, 0.0, 0.1), (1.0, 1e9, 1e-6)] {
+            assert_eq!(memo.relax(x0, 1.0, 4.0, tau, h).to_bits(), relax(x0, 1.0, 4.0, tau, h).to_bits(), "tau {tau}, h {h}");
+            assert_eq!(memo.phi(h, tau).to_bits(), phi(h / tau).to_bits(), "tau {tau}, h {h}");
+        }
+        assert_eq!(Memo::default().phi(0.2, 0.4), phi(0.5));
     }
 
     #[test]

@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::relax::{phi, relax};
+use crate::relax::Memo;
 
 /// Pure resistance: P = Pd + R Q.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -36,17 +36,22 @@ pub struct Rc {
     pub pd: f64,
     /// Pressure (state).
     pub p: f64,
+    #[serde(skip)]
+    memo: Memo,
 }
 
 impl Rc {
+    pub fn new(r: f64, c: f64, pd: f64, p: f64) -> Rc {
+        Rc { r, c, pd, p, memo: Memo::default() }
+    }
     pub fn tau(&self) -> f64 {
         self.r * self.c
     }
     pub fn step(&mut self, q0: f64, q1: f64, h: f64) {
-        self.p = relax(self.p, self.pd + self.r * q0, self.pd + self.r * q1, self.tau(), h);
+        self.p = self.memo.relax(self.p, self.pd + self.r * q0, self.pd + self.r * q1, self.tau(), h);
     }
     pub fn dp_dq(&self, h: f64) -> f64 {
-        self.r * phi(h / self.tau())
+        self.r * self.memo.phi(h, self.tau())
     }
 }
 
@@ -60,9 +65,14 @@ pub struct Rcr {
     pub pd: f64,
     /// Pressure across the compliance (state).
     pub pc: f64,
+    #[serde(skip)]
+    memo: Memo,
 }
 
 impl Rcr {
+    pub fn new(rp: f64, c: f64, rd: f64, pd: f64, pc: f64) -> Rcr {
+        Rcr { rp, c, rd, pd, pc, memo: Memo::default() }
+    }
     pub fn tau(&self) -> f64 {
         self.rd * self.c
     }
@@ -70,10 +80,10 @@ impl Rcr {
         self.pc + self.rp * q
     }
     pub fn step(&mut self, q0: f64, q1: f64, h: f64) {
-        self.pc = relax(self.pc, self.pd + self.rd * q0, self.pd + self.rd * q1, self.tau(), h);
+        self.pc = self.memo.relax(self.pc, self.pd + self.rd * q0, self.pd + self.rd * q1, self.tau(), h);
     }
     pub fn dp_dq(&self, h: f64) -> f64 {
-        self.rp + self.rd * phi(h / self.tau())
+        self.rp + self.rd * self.memo.phi(h, self.tau())
     }
 }
 
@@ -92,9 +102,17 @@ pub struct Wk4 {
     pub pc: f64,
     /// Flow through the inertance (state).
     pub ql: f64,
+    #[serde(skip)]
+    memo_c: Memo,
+    #[serde(skip)]
+    memo_l: Memo,
 }
 
 impl Wk4 {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(rp: f64, l: f64, c: f64, rd: f64, pd: f64, pc: f64, ql: f64) -> Wk4 {
+        Wk4 { rp, l, c, rd, pd, pc, ql, memo_c: Memo::default(), memo_l: Memo::default() }
+    }
     fn tau_c(&self) -> f64 {
         self.rd * self.c
     }
@@ -110,14 +128,14 @@ impl Wk4 {
         self.pc + self.rp * (q - self.ql)
     }
     pub fn step(&mut self, q0: f64, q1: f64, h: f64) {
-        self.pc = relax(self.pc, self.pd + self.rd * q0, self.pd + self.rd * q1, self.tau_c(), h);
+        self.pc = self.memo_c.relax(self.pc, self.pd + self.rd * q0, self.pd + self.rd * q1, self.tau_c(), h);
         if self.tau_l().is_finite() {
-            self.ql = relax(self.ql, q0, q1, self.tau_l(), h);
+            self.ql = self.memo_l.relax(self.ql, q0, q1, self.tau_l(), h);
         }
     }
     pub fn dp_dq(&self, h: f64) -> f64 {
-        let through_l = if self.tau_l().is_finite() { phi(h / self.tau_l()) } else { 0.0 };
-        self.rd * phi(h / self.tau_c()) + self.rp * (1.0 - through_l)
+        let through_l = if self.tau_l().is_finite() { self.memo_l.phi(h, self.tau_l()) } else { 0.0 };
+        self.rd * self.memo_c.phi(h, self.tau_c()) + self.rp * (1.0 - through_l)
     }
 }
 
@@ -129,7 +147,7 @@ mod tests {
 
     /// Seed Table 1, outlet 1, with C = 0.95e-4 cm⁵/dyn (see DESIGN.md).
     fn outlet1() -> Rcr {
-        Rcr { rp: 500.0, c: 0.95e-4, rd: 8500.0, pd: 0.0, pc: 0.0 }
+        Rcr::new(500.0, 0.95e-4, 8500.0, 0.0, 0.0)
     }
 
     /// Drive a model with Q(t) sampled at the step ends; return max |P − P_exact| over the
@@ -206,7 +224,7 @@ mod tests {
     #[test]
     fn step_responses_match_closed_forms() {
         // RC charged by a constant flow from Pd: P(t) = Pd + R Q (1 − e^{−t/RC}).
-        let mut rc = Rc { r: 1000.0, c: 1e-4, pd: 100.0, p: 100.0 };
+        let mut rc = Rc::new(1000.0, 1e-4, 100.0, 100.0);
         for _ in 0..37 {
             rc.step(50.0, 50.0, 0.0037);
         }
@@ -216,7 +234,7 @@ mod tests {
 
         // WK4: a flow step Q from rest. QL relaxes with τL = L/Rp, so
         // P(t) = Pc(t) + Rp Q e^{−t/τL}: at t = 0+ the full Rp, at late times Rd Q.
-        let mut w = Wk4 { rp: 500.0, l: 10.0, c: 1e-4, rd: 8000.0, pd: 0.0, pc: 0.0, ql: 0.0 };
+        let mut w = Wk4::new(500.0, 10.0, 1e-4, 8000.0, 0.0, 0.0, 0.0);
         let q = 20.0;
         let h = 1e-4;
         for _ in 0..100 {
@@ -245,14 +263,14 @@ mod tests {
             m.pressure(q1)
         });
         assert!((d - rcr.dp_dq(h)).abs() < 1e-6 * d);
-        let wk4 = Wk4 { rp: 500.0, l: 10.0, c: 1e-4, rd: 8000.0, pd: 0.0, pc: 1e4, ql: 2.0 };
+        let wk4 = Wk4::new(500.0, 10.0, 1e-4, 8000.0, 0.0, 1e4, 2.0);
         let d = fd(&|q1| {
             let mut m = wk4;
             m.step(3.0, q1, h);
             m.pressure(q1)
         });
         assert!((d - wk4.dp_dq(h)).abs() < 1e-6 * d);
-        let rc = Rc { r: 1000.0, c: 1e-4, pd: 0.0, p: 1e4 };
+        let rc = Rc::new(1000.0, 1e-4, 0.0, 1e4);
         let d = fd(&|q1| {
             let mut m = rc;
             m.step(3.0, q1, h);

@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 
 use crate::bind::Bound;
 use crate::checkpoint;
+use crate::clock;
 use crate::output::{ComponentTime, CsvFile, FieldMax, Status, Summary, Written};
 use crate::failure::Failure;
 use crate::checkpoint::MasterState;
@@ -29,6 +30,21 @@ pub struct Options {
 /// bytes of rows or after this long: few writes in a fast run, fresh files in a slow one.
 const FLUSH_BYTES: usize = 1 << 20;
 const FLUSH_EVERY: Duration = Duration::from_secs(1);
+/// Ticks between two looks at the wall clock: at most 1 ms at any time-stamp counter's rate
+/// (1–5 GHz) or in nanoseconds. `Instant::now` read after every 0D step was 3% of a 10⁵-step
+/// run; a tick count is a few nanoseconds.
+const LOOK_TICKS: u64 = 1_000_000;
+
+/// Whether FLUSH_EVERY has passed since `last_flush`, reading the wall clock at most once per
+/// LOOK_TICKS.
+fn flush_due(last_look: &mut u64, last_flush: Instant) -> bool {
+    let now = clock::ticks();
+    if now.saturating_sub(*last_look) < LOOK_TICKS {
+        return false;
+    }
+    *last_look = now;
+    last_flush.elapsed() >= FLUSH_EVERY
+}
 
 fn io_failure(path: &Path, e: std::io::Error) -> Failure {
     Failure::error(format!("cannot write {}: {e}", path.display()))
@@ -155,6 +171,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
     let mut row = String::new();
     let mut outcome = Ok(());
     let mut last_flush = Instant::now();
+    let mut last_look = clock::ticks();
     for k in first_step..runner.steps {
         let (iterations, residuals, converged) = match runner.step(k) {
             Ok(r) => r,
@@ -188,7 +205,7 @@ fn time_loop(runner: &mut Runner, loaded: &LoadedScene, opts: &Options, identity
         let at_checkpoint = opts.checkpoint_every.is_some_and(|n| n > 0 && (k + 1) % n == 0 && k + 1 < runner.steps);
         // Both files at once, after a whole accepted step, then the summary says where they
         // are in step (the lengths to cut a kill's half-done write back to).
-        if at_checkpoint || series.pending() + coupling.pending() >= FLUSH_BYTES || last_flush.elapsed() >= FLUSH_EVERY {
+        if at_checkpoint || series.pending() + coupling.pending() >= FLUSH_BYTES || flush_due(&mut last_look, last_flush) {
             last_flush = Instant::now();
             // Synced before a checkpoint: it names their lengths.
             let written = if at_checkpoint { series.sync().and_then(|_| coupling.sync()) } else { series.flush().and_then(|_| coupling.flush()) };

@@ -28,7 +28,7 @@ fn demo_prints_the_closed_form_systolic_and_diastolic_pressures() {
     let line = text.lines().find(|l| l.starts_with("last cycle")).expect(&text);
     let got = numbers(line);
 
-    let m = Rcr { rp: 95.0, c: 5.01e-4, rd: 1591.0, pd: 0.0, pc: 0.0 };
+    let m = Rcr::new(95.0, 5.01e-4, 1591.0, 0.0, 0.0);
     let (period, systole) = (60.0 / 67.0, 60.0 / 67.0 / 3.0);
     let q_max = 5000.0 / 60.0 * std::f64::consts::PI * 1.5;
     let q = |s: f64| if s < systole { q_max * (std::f64::consts::PI * s / systole).sin() } else { 0.0 };

@@ -42,7 +42,7 @@ fn windkessel_0d_matches_the_closed_form_periodic_state() {
     let last_cycle: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] >= 9.0 * PERIOD - 1e-9).collect();
     assert!(last_cycle.len() > 900);
     for (i, &(rp, c, rd, f)) in OUTLETS.iter().enumerate() {
-        let m = Rcr { rp, c, rd, pd: 0.0, pc: 0.0 };
+        let m = Rcr::new(rp, c, rd, 0.0, 0.0);
         let col = column(&header, &format!("outlet{}.pressure", i + 1));
         let mut worst: f64 = 0.0;
         let mut scale: f64 = 0.0;

@@ -2,8 +2,9 @@
 windkessel-0d scene (inflow feeding four rcr outlets) for 10^5 steps. Both drive the same
 .fmu files with the same steps and the same arithmetic, and must give the same results.
 
-Each side runs three times, alternating, and the fastest run of each is compared (the machine
-is small and noisy; the slowest runs are shown too). The master also runs with a series row
+Each side runs in three alternating rounds (the master three times a round, since its runs are
+short against the machine's hiccups), and the fastest run of each is compared (the machine is
+small and noisy; the slowest runs are shown too). The master also runs with a series row
 only at the end, so that the cost of its output rows is measured rather than estimated.
 
 Run with `cargo xtask bench` (which packages the FMUs and builds the master first).
@@ -23,7 +24,8 @@ from fmpy.fmi2 import FMU2Slave
 
 ROOT = Path(__file__).resolve().parents[2]
 MASTER = os.environ.get("FSI_MASTER", str(ROOT / "target" / "release" / "master"))
-FMU_DIR = ROOT / "target" / "fmu"
+# FSI_FMU_DIR: another build's FMUs, to compare two builds (the Python loop uses them too).
+FMU_DIR = Path(os.environ.get("FSI_FMU_DIR", ROOT / "target" / "fmu"))
 H = 8.955223880597014e-4
 STEPS = 100_000
 OUTLETS = {
@@ -80,6 +82,7 @@ def python_master(out_csv):
 
 
 REPEATS = 3
+MASTER_RUNS = 3
 
 
 def rust_master(out_dir, *sets):
@@ -99,10 +102,12 @@ def main():
     with tempfile.TemporaryDirectory() as d:
         d = Path(d)
         for _ in range(REPEATS):
-            rust_elapsed, summary, series = rust_master(d / "rust")
-            runs["rust"].append((summary["wall_time_s"], rust_elapsed, summary))
-            # One series row, at the end: the loop without its output rows.
-            runs["quiet"].append(rust_master(d / "quiet", f"output.every={STEPS}")[1]["wall_time_s"])
+            # The master's runs are short against the machine's hiccups: several per round.
+            for _ in range(MASTER_RUNS):
+                rust_elapsed, summary, series = rust_master(d / "rust")
+                runs["rust"].append((summary["wall_time_s"], rust_elapsed, summary))
+                # One series row, at the end: the loop without its output rows.
+                runs["quiet"].append(rust_master(d / "quiet", f"output.every={STEPS}")[1]["wall_time_s"])
             py_elapsed, rows = python_master(d / "python.csv")
             runs["python"].append(py_elapsed)
     assert summary["steps"] == STEPS, summary
@@ -113,7 +118,7 @@ def main():
     loop, rust_elapsed, summary = min(runs["rust"], key=lambda r: r[0])
     py_elapsed, quiet = min(runs["python"]), min(runs["quiet"])
     in_components = sum(c["seconds"] for c in summary["time_in_components_s"])
-    print(f"windkessel-0d, {STEPS} steps, 5 components (inflow + 4 rcr), results equal to {worst:.1e}; fastest of {REPEATS} runs each")
+    print(f"windkessel-0d, {STEPS} steps, 5 components (inflow + 4 rcr), results equal to {worst:.1e}; fastest of {REPEATS} Python and {REPEATS * MASTER_RUNS} master runs")
     print(f"Python FMU2Slave loop: {py_elapsed:.3f} s (slowest {max(runs['python']):.3f})")
     print(f"master run loop:       {loop:.3f} s (slowest {max(r[0] for r in runs['rust']):.3f}; whole process with unpacking: {rust_elapsed:.3f} s)")
     print(f"ratio Python / master: {py_elapsed / loop:.1f} (loop), {py_elapsed / rust_elapsed:.1f} (whole process)")

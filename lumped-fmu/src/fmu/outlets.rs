@@ -80,7 +80,7 @@ impl Outlet for Rc {
         )
     }
     fn build(p: &Self::Params, io: &Io, _q: f64) -> Result<Self, ModelError> {
-        Ok(Rc { r: io.get(p.0), c: io.get(p.1), pd: io.get(p.2), p: io.get(p.3) })
+        Ok(Rc::new(io.get(p.0), io.get(p.1), io.get(p.2), io.get(p.3)))
     }
     fn pressure(&self, _q: f64) -> f64 {
         self.p
@@ -128,7 +128,7 @@ impl Outlet for Rcr {
         )
     }
     fn build(p: &Self::Params, io: &Io, _q: f64) -> Result<Self, ModelError> {
-        Ok(Rcr { rp: io.get(p.0), c: io.get(p.1), rd: io.get(p.2), pd: io.get(p.3), pc: io.get(p.4) })
+        Ok(Rcr::new(io.get(p.0), io.get(p.1), io.get(p.2), io.get(p.3), io.get(p.4)))
     }
     fn pressure(&self, q: f64) -> f64 {
         Rcr::pressure(self, q)
@@ -170,7 +170,7 @@ impl Outlet for Wk4 {
         )
     }
     fn build(p: &Self::Params, io: &Io, q: f64) -> Result<Self, ModelError> {
-        Ok(Wk4 { rp: io.get(p.0), l: io.get(p.1), c: io.get(p.2), rd: io.get(p.3), pd: io.get(p.4), pc: io.get(p.5), ql: q })
+        Ok(Wk4::new(io.get(p.0), io.get(p.1), io.get(p.2), io.get(p.3), io.get(p.4), io.get(p.5), q))
     }
     fn pressure(&self, q: f64) -> f64 {
         Wk4::pressure(self, q)
