@@ -17,18 +17,24 @@ impl Projection {
         }
         let rho = self.params.rho;
         let c = StepCoefficients { rho, mu: self.params.mu, dt, a0 };
+        // Local borrows, so that the scatters below need not reload each vector's address
+        // after every store.
+        let (values, rhs, reactions, reaction_rhs) = (&mut self.velocity_values[..], &mut self.velocity_rhs[..], &mut self.reaction_values[..], &mut self.reaction_rhs[..]);
+        let (convection, history, p) = (&self.convection[..], &self.history[..], &self.state.p[..]);
         for (e, t) in self.tets.iter().enumerate() {
             let tet = &self.geometry[e];
-            let es = ElementState::new(tet, t.map(|i| self.convection[i]), &c);
-            let hist = t.map(|i| self.history[i]);
-            let grad_p: Point = [0, 1, 2].map(|k| (0..4).map(|b| self.state.p[t[b]] * tet.grad[b][k]).sum());
+            let slots = &self.slots[e];
+            let es = ElementState::new(tet, t.map(|i| convection[i]), &c);
+            let hist = t.map(|i| history[i]);
+            let grad_p: Point = [0, 1, 2].map(|k| (0..4).map(|b| p[t[b]] * tet.grad[b][k]).sum());
             let v4 = tet.volume / 4.0;
+            // ρ(h, φ_a) + τ(ρh, ū·∇φ_a): the history; the pressure pⁿ goes with the pair
+            // terms below.
+            let loads = es.history_loads(tet, rho, &hist);
             for a in 0..4 {
                 let ia = t[a];
                 let d = self.dirichlet_index[ia];
-                // ρ(h, φ_a) + τ(ρh, ū·∇φ_a): the history; the pressure pⁿ goes with the
-                // pair terms below.
-                let momentum = es.history_load(tet, rho, &hist, a);
+                let momentum = loads[a];
                 if d == u32::MAX {
                     for k in 0..3 {
                         // (∂_k pⁿ, φ_a) + τ(∂_k pⁿ, ū·∇φ_a), moved to the right. The gradient
@@ -38,26 +44,25 @@ impl Projection {
                         // the boundary's layer of cells (which, at the wall, made the inlet
                         // corner ring with 10× the flow's speed).
                         let pressure = -(v4 + es.tau * tet.volume * es.streamline[a]) * grad_p[k];
-                        self.velocity_rhs[k * n + ia] += momentum[k] + pressure;
+                        rhs[k * n + ia] += momentum[k] + pressure;
                     }
                     for b in 0..4 {
-                        let pair = es.pair(tet, &c, a, b);
-                        self.velocity_values[self.slots[e][4 * a + b] as usize] += pair.k;
+                        values[slots[4 * a + b] as usize] += es.pair_k(tet, &c, a, b);
                     }
                 } else {
                     let d = d as usize;
                     for k in 0..3 {
-                        self.reaction_rhs[d][k] += momentum[k];
+                        reaction_rhs[d][k] += momentum[k];
                     }
                     let row = self.pattern.row_start(ia);
                     for b in 0..4 {
                         let pair = es.pair(tet, &c, a, b);
-                        let at = self.reaction_start[d] + STRIDE * (self.slots[e][4 * a + b] as usize - row);
-                        self.reaction_values[at] += pair.k;
+                        let at = self.reaction_start[d] + STRIDE * (slots[4 * a + b] as usize - row);
+                        reactions[at] += pair.k;
                         for k in 0..3 {
-                            self.reaction_values[at + 1 + k] += pair.g[k];
+                            reactions[at + 1 + k] += pair.g[k];
                         }
-                        self.reaction_values[at + 4] += mass(tet, a, b);
+                        reactions[at + 4] += mass(tet, a, b);
                     }
                 }
             }

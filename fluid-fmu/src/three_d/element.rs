@@ -88,17 +88,26 @@ impl ElementState {
 
     pub fn pair(&self, tet: &Tet, c: &StepCoefficients, a: usize, b: usize) -> PairTerms {
         let (ga, gb, v) = (tet.grad[a], tet.grad[b], tet.volume);
+        let (tau, sa) = (self.tau, self.streamline[a]);
+        let g = [0, 1, 2].map(|i| -v / 4.0 * ga[i] + tau * v * gb[i] * sa);
+        PairTerms { k: self.pair_k(tet, c, a, b), g }
+    }
+
+    /// The velocity–velocity term `k` of `pair` alone: all that a row without a reaction
+    /// needs, 16 times per element in the velocity step's assembly.
+    #[inline(always)]
+    pub fn pair_k(&self, tet: &Tet, c: &StepCoefficients, a: usize, b: usize) -> f64 {
+        let (ga, gb, v) = (tet.grad[a], tet.grad[b], tet.volume);
         let mass = mass(tet, a, b);
         let inertia = c.rho * c.a0 / c.dt;
         let tau = self.tau;
         let (sa, sb) = (self.streamline[a], self.streamline[b]);
-        let k = inertia * mass + c.mu * v * dot(ga, gb) + c.rho * dot(self.weighted[a], gb) + tau * (inertia * v / 4.0 * sa + c.rho * v * sb * sa);
-        let g = [0, 1, 2].map(|i| -v / 4.0 * ga[i] + tau * v * gb[i] * sa);
-        PairTerms { k, g }
+        inertia * mass + c.mu * v * dot(ga, gb) + c.rho * dot(self.weighted[a], gb) + tau * (inertia * v / 4.0 * sa + c.rho * v * sb * sa)
     }
 }
 
 /// The consistent P1 mass of node pair (a, b) on a tet: V/20 (1 + δ_ab).
+#[inline(always)]
 pub fn mass(tet: &Tet, a: usize, b: usize) -> f64 {
     tet.volume / 20.0 * if a == b { 2.0 } else { 1.0 }
 }
@@ -107,8 +116,31 @@ impl ElementState {
     /// The history's load on node a: ρ(h, φ_a) + τρ(h, ū·∇φ_a), with h the nodal history
     /// (BDF terms of past velocities over Δt).
     pub fn history_load(&self, tet: &Tet, rho: f64, hist: &[Point; 4], a: usize) -> Point {
-        let sum: Point = [0, 1, 2].map(|k| hist.iter().map(|h| h[k]).sum());
-        [0, 1, 2].map(|k| (0..4).map(|b| rho * mass(tet, a, b) * hist[b][k]).sum::<f64>() + self.tau * rho * tet.volume / 4.0 * self.streamline[a] * sum[k])
+        self.history_loads(tet, rho, hist)[a]
+    }
+
+    /// `history_load` for the four nodes at once (the element's sums taken once), in the same
+    /// order of operations.
+    #[inline(always)]
+    pub fn history_loads(&self, tet: &Tet, rho: f64, hist: &[Point; 4]) -> [Point; 4] {
+        let mut sum = [0.0; 3];
+        for k in 0..3 {
+            sum[k] = hist[0][k] + hist[1][k] + hist[2][k] + hist[3][k];
+        }
+        let (v20, supg) = (tet.volume / 20.0, self.tau * rho * tet.volume / 4.0);
+        let mut loads = [[0.0; 3]; 4];
+        for a in 0..4 {
+            for k in 0..3 {
+                // ρ m_ab h_b with m_ab = V/20 (1 + δ_ab), summed over b in order from −0
+                // as `Iterator::sum` does.
+                let mut m = -0.0;
+                for (b, h) in hist.iter().enumerate() {
+                    m += rho * (v20 * if a == b { 2.0 } else { 1.0 }) * h[k];
+                }
+                loads[a][k] = m + supg * self.streamline[a] * sum[k];
+            }
+        }
+        loads
     }
 }
 
