@@ -102,9 +102,11 @@ impl Pattern {
     pub fn multiply(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
         let (p, c) = (self.rows.row_ptr(), self.rows.col_idx());
         for i in 0..self.n() {
+            // As slices, so that only the gather from x is bounds-checked.
+            let (a, j) = (&values[p[i]..p[i + 1]], &c[p[i]..p[i + 1]]);
             let mut s = 0.0;
-            for k in p[i]..p[i + 1] {
-                s += values[k] * x[c[k]];
+            for (&a, &j) in a.iter().zip(j) {
+                s += a * x[j];
             }
             y[i] = s;
         }

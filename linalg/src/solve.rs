@@ -14,12 +14,11 @@
 //! Nothing allocates in a solve: every workspace is sized in `new` or `setup`.
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::matrix_free::bicgstab::{bicgstab, bicgstab_scratch, BicgParams};
-use faer::matrix_free::{InitialGuessStatus, LinOp, Precond};
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
-use faer::{Conj, MatMut, MatRef, Par, Side};
+use faer::{Conj, MatMut, Par, Side};
 
 use crate::amg::{Amg, AmgParams};
+use crate::bicgstab::MultiBicgstab;
 use crate::pattern::Pattern;
 
 /// What a solve did.
@@ -97,10 +96,6 @@ pub fn spd_solver(backend: SpdBackend, pattern: std::sync::Arc<Pattern>) -> Resu
     })
 }
 
-fn column(x: &[f64]) -> MatRef<'_, f64> {
-    MatRef::from_column_major_slice(x, x.len(), 1)
-}
-
 fn column_mut(x: &mut [f64]) -> MatMut<'_, f64> {
     let n = x.len();
     MatMut::from_column_major_slice_mut(x, n, 1)
@@ -175,65 +170,20 @@ impl SpdSolver for Multigrid {
     }
 }
 
-/// The inverse diagonal as a faer preconditioner.
-#[derive(Debug, Clone)]
-pub struct Jacobi {
-    inverse_diagonal: Vec<f64>,
-}
-
-impl LinOp<f64> for Jacobi {
-    fn apply_scratch(&self, _: usize, _: Par) -> StackReq {
-        StackReq::EMPTY
-    }
-    fn nrows(&self) -> usize {
-        self.inverse_diagonal.len()
-    }
-    fn ncols(&self) -> usize {
-        self.inverse_diagonal.len()
-    }
-    fn apply(&self, mut out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, _: Par, _: &mut MemStack) {
-        for j in 0..rhs.ncols() {
-            for i in 0..rhs.nrows() {
-                out[(i, j)] = self.inverse_diagonal[i] * rhs[(i, j)];
-            }
-        }
-    }
-    fn conj_apply(&self, out: MatMut<'_, f64>, rhs: MatRef<'_, f64>, par: Par, stack: &mut MemStack) {
-        self.apply(out, rhs, par, stack)
-    }
-}
-
-impl Precond<f64> for Jacobi {
-    fn apply_in_place_scratch(&self, _: usize, _: Par) -> StackReq {
-        StackReq::EMPTY
-    }
-    fn apply_in_place(&self, mut rhs: MatMut<'_, f64>, _: Par, _: &mut MemStack) {
-        for j in 0..rhs.ncols() {
-            for i in 0..rhs.nrows() {
-                rhs[(i, j)] *= self.inverse_diagonal[i];
-            }
-        }
-    }
-    fn conj_apply_in_place(&self, rhs: MatMut<'_, f64>, par: Par, stack: &mut MemStack) {
-        self.apply_in_place(rhs, par, stack)
-    }
-}
-
-/// BiCGSTAB with the Jacobi preconditioner on the right.
+/// BiCGSTAB with the Jacobi preconditioner on the right (`bicgstab::MultiBicgstab`: the
+/// columns of one solve share the passes over the matrix).
 pub struct JacobiBicgstab {
     pattern: std::sync::Arc<Pattern>,
     work: Vec<f64>,
-    jacobi: Jacobi,
+    inverse_diagonal: Vec<f64>,
     tolerance: Tolerance,
-    workspace: MemBuffer,
+    solver: MultiBicgstab,
+    thresholds: Vec<f64>,
 }
 
 impl JacobiBicgstab {
     pub fn new(pattern: std::sync::Arc<Pattern>, tolerance: Tolerance) -> JacobiBicgstab {
-        let jacobi = Jacobi { inverse_diagonal: vec![1.0; pattern.n()] };
-        let values = vec![0.0; pattern.nnz()];
-        let scratch = bicgstab_scratch(faer::matrix_free::IdentityPrecond { dim: pattern.n() }, &jacobi, pattern.csr(&values), 1, Par::Seq);
-        JacobiBicgstab { work: vec![0.0; pattern.n()], pattern, jacobi, tolerance, workspace: MemBuffer::new(scratch) }
+        JacobiBicgstab { work: vec![0.0; pattern.n()], inverse_diagonal: vec![1.0; pattern.n()], pattern, tolerance, solver: MultiBicgstab::default(), thresholds: Vec::new() }
     }
 
     /// Solve A X = B for the columns of B (column-major, n × columns); X holds the initial
@@ -245,28 +195,22 @@ impl JacobiBicgstab {
             if !(d.abs() > 0.0) {
                 return Err(format!("the diagonal of row {i} is {d}: the Jacobi preconditioner needs it nonzero"));
             }
-            self.jacobi.inverse_diagonal[i] = 1.0 / d;
+            self.inverse_diagonal[i] = 1.0 / d;
         }
-        // Column by column: faer's block BiCGSTAB breaks down when the columns are nearly
-        // dependent (a flow along one axis leaves the other two components' right-hand sides
-        // near zero). The floor is relative to the norm of all columns together.
+        // Each column its own recurrence (faer's block BiCGSTAB broke down when the columns
+        // were nearly dependent: a flow along one axis leaves the other two components'
+        // right-hand sides near zero). The floor is relative to the norm of all columns.
         let norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        self.thresholds.clear();
+        for (bj, xj) in b.chunks(n).zip(x.chunks(n)) {
+            let t = threshold(&self.pattern, values, bj, xj, &self.tolerance, &mut self.work).max(FLOOR * norm);
+            self.thresholds.push(t);
+        }
+        let columns = self.solver.solve(&self.pattern, values, &self.inverse_diagonal, b, x, &self.thresholds, self.tolerance.max_iterations)?;
         let mut total = SolveInfo::default();
-        for (bj, xj) in b.chunks(n).zip(x.chunks_mut(n)) {
-            let params = BicgParams {
-                initial_guess: InitialGuessStatus::MaybeNonZero,
-                abs_tolerance: threshold(&self.pattern, values, bj, xj, &self.tolerance, &mut self.work).max(FLOOR * norm),
-                rel_tolerance: 0.0,
-                max_iters: self.tolerance.max_iterations,
-                ..Default::default()
-            };
-            match bicgstab(column_mut(xj), faer::matrix_free::IdentityPrecond { dim: n }, &self.jacobi, self.pattern.csr(values), column(bj), params, |_| {}, Par::Seq, MemStack::new(&mut self.workspace)) {
-                Ok(info) => {
-                    total.iterations += info.iter_count;
-                    total.residual = total.residual.max(if norm > 0.0 { info.abs_residual / norm } else { 0.0 });
-                }
-                Err(e) => return Err(format!("BiCGSTAB did not converge: {e:?}")),
-            }
+        for (iterations, residual) in columns {
+            total.iterations += iterations;
+            total.residual = total.residual.max(if norm > 0.0 { residual / norm } else { 0.0 });
         }
         Ok(total)
     }
