@@ -22,6 +22,13 @@ enum Column {
     Done(usize, f64),
 }
 
+/// A matrix on its pattern with the inverse of its diagonal (the right preconditioner).
+pub struct System<'a> {
+    pub pattern: &'a Pattern,
+    pub values: &'a [f64],
+    pub inverse_diagonal: &'a [f64],
+}
+
 /// The work vectors, n × columns each (column-major), kept from solve to solve.
 #[derive(Default)]
 pub struct MultiBicgstab {
@@ -78,10 +85,11 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 impl MultiBicgstab {
     /// Solve A x_c = b_c for every column c of `b` (column-major, n × columns) from the guesses
-    /// in `x`, with `inverse_diagonal` as the right preconditioner. Column c stops when its
+    /// in `x`, with the system's inverse diagonal as the right preconditioner. Column c stops when its
     /// residual is at most `thresholds[c]`. Returns per column its iterations and the norm of
     /// its last residual (the recurrence's, which differs from b − A x by round-off).
-    pub fn solve(&mut self, pattern: &Pattern, values: &[f64], inverse_diagonal: &[f64], b: &[f64], x: &mut [f64], thresholds: &[f64], max_iterations: usize) -> Result<Vec<(usize, f64)>, String> {
+    pub fn solve(&mut self, system: &System, b: &[f64], x: &mut [f64], thresholds: &[f64], max_iterations: usize) -> Result<Vec<(usize, f64)>, String> {
+        let System { pattern, values, inverse_diagonal } = *system;
         let n = pattern.n();
         let columns = thresholds.len();
         assert_eq!(b.len(), n * columns, "b is n × columns");
@@ -92,8 +100,8 @@ impl MultiBicgstab {
         let col = |c: usize| c * n..(c + 1) * n;
         let all: Vec<usize> = (0..columns).collect();
         multiply_columns(pattern, values, x, &mut self.r, &all);
-        for k in 0..n * columns {
-            self.r[k] = b[k] - self.r[k];
+        for (r, b) in self.r.iter_mut().zip(b) {
+            *r = b - *r;
         }
         self.shadow.copy_from_slice(&self.r);
         self.p.fill(0.0);
@@ -238,7 +246,7 @@ mod tests {
         let mut x = vec![0.0; 3 * n];
         x[2 * n..].copy_from_slice(&exact[2 * n..]);
         let thresholds = [1e-10, 1e-6, 1e-10];
-        let iterations = MultiBicgstab::default().solve(&pattern, &values, &inverse, &b, &mut x, &thresholds, 500).unwrap();
+        let iterations = MultiBicgstab::default().solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b, &mut x, &thresholds, 500).unwrap();
         let iterations: Vec<usize> = iterations.iter().map(|c| c.0).collect();
         eprintln!("iterations per column: {iterations:?}");
         for c in 0..3 {
@@ -250,7 +258,7 @@ mod tests {
         assert!(iterations[0] > 1 && iterations[1] > 1, "{iterations:?}");
         // Solved alone, a column takes the same iterations and the same bits.
         let mut alone = vec![0.0; n];
-        let one = MultiBicgstab::default().solve(&pattern, &values, &inverse, &b[..n], &mut alone, &thresholds[..1], 500).unwrap();
+        let one = MultiBicgstab::default().solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b[..n], &mut alone, &thresholds[..1], 500).unwrap();
         assert_eq!(one[0].0, iterations[0]);
         assert!(alone.iter().zip(&x[..n]).all(|(a, b)| a.to_bits() == b.to_bits()));
     }
@@ -261,7 +269,7 @@ mod tests {
         let inverse: Vec<f64> = (0..200).map(|i| 1.0 / values[pattern.diagonal_slot(i)]).collect();
         let b = vec![1.0; 200];
         let mut x = vec![0.0; 200];
-        let e = MultiBicgstab::default().solve(&pattern, &values, &inverse, &b, &mut x, &[1e-14], 2).unwrap_err();
+        let e = MultiBicgstab::default().solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b, &mut x, &[1e-14], 2).unwrap_err();
         assert!(e.contains("did not converge in 2 iterations") && e.contains("column 0"), "{e}");
     }
 }

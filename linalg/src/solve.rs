@@ -8,7 +8,7 @@
 //!   memory and O(n^{5/3}) per solve on a tube refined in all directions).
 //! - [`Multigrid`]: one smoothed-aggregation V-cycle ([`crate::amg`]): O(n) per iteration
 //!   of CG and a nearly constant iteration count.
-//! - [`JacobiBicgstab`]: faer's BiCGSTAB with a diagonal preconditioner, for the
+//! - [`JacobiBicgstab`]: BiCGSTAB ([`crate::bicgstab`]) with a diagonal preconditioner, for the
 //!   non-symmetric, mass-dominated momentum matrices of small time steps.
 //!
 //! Nothing allocates in a solve: every workspace is sized in `new` or `setup`.
@@ -18,7 +18,7 @@ use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, Symbol
 use faer::{Conj, MatMut, Par, Side};
 
 use crate::amg::{Amg, AmgParams};
-use crate::bicgstab::MultiBicgstab;
+use crate::bicgstab::{MultiBicgstab, System};
 use crate::pattern::Pattern;
 
 /// What a solve did.
@@ -206,7 +206,8 @@ impl JacobiBicgstab {
             let t = threshold(&self.pattern, values, bj, xj, &self.tolerance, &mut self.work).max(FLOOR * norm);
             self.thresholds.push(t);
         }
-        let columns = self.solver.solve(&self.pattern, values, &self.inverse_diagonal, b, x, &self.thresholds, self.tolerance.max_iterations)?;
+        let system = System { pattern: &self.pattern, values, inverse_diagonal: &self.inverse_diagonal };
+        let columns = self.solver.solve(&system, b, x, &self.thresholds, self.tolerance.max_iterations)?;
         let mut total = SolveInfo::default();
         for (iterations, residual) in columns {
             total.iterations += iterations;
