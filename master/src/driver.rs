@@ -90,6 +90,8 @@ pub fn run(loaded: &LoadedScene, bound: Bound, opts: &Options) -> Result<Summary
             None
         }
     };
+    // Ticks each component spent within the time loop.
+    let mut in_loop: Vec<u64> = Vec::new();
     if let Some(runner) = runner.as_mut() {
         summary.scheme = runner.scheme_name();
         match open(runner, opts, &identity, &mut summary) {
@@ -100,9 +102,12 @@ pub fn run(loaded: &LoadedScene, bound: Bound, opts: &Options) -> Result<Summary
                         return Err(e);
                     }
                 }
+                let (loop_started, before) = (Instant::now(), runner.components.iter().map(|c| c.time).collect::<Vec<u64>>());
                 if let Err(f) = time_loop(runner, loaded, opts, &identity, &mut summary, files) {
                     fail(&mut summary, f);
                 }
+                summary.loop_time_s = loop_started.elapsed().as_secs_f64();
+                in_loop = runner.components.iter().zip(&before).map(|(c, b)| c.time.saturating_sub(*b)).collect();
             }
             Err(f) if opts.restart => {
                 terminate(runner);
@@ -111,7 +116,8 @@ pub fn run(loaded: &LoadedScene, bound: Bound, opts: &Options) -> Result<Summary
             Err(f) => fail(&mut summary, f),
         }
         terminate(runner);
-        summary.time_in_components_s = runner.components.iter().map(|c| ComponentTime { name: c.name.clone(), seconds: rate.seconds(c.time) }).collect();
+        in_loop.resize(runner.components.len(), 0);
+        summary.time_in_components_s = runner.components.iter().zip(&in_loop).map(|(c, &l)| ComponentTime { name: c.name.clone(), seconds: rate.seconds(c.time), loop_seconds: rate.seconds(l) }).collect();
     }
     if summary.status == Status::Running {
         summary.status = Status::Ok;

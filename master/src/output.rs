@@ -115,6 +115,9 @@ pub enum Status {
 pub struct ComponentTime {
     pub name: String,
     pub seconds: f64,
+    /// Of `seconds`, the part within the time loop (without instantiation, initialization
+    /// and set-up): what a step costs.
+    pub loop_seconds: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -133,6 +136,9 @@ pub struct Summary {
     /// Steps accepted at the iteration limit (on_max_iterations = "accept").
     pub unconverged_steps: u64,
     pub wall_time_s: f64,
+    /// Of `wall_time_s`, the time loop's: without unpacking, instantiation, initialization
+    /// and restoring a checkpoint, which a short run would otherwise spread over its steps.
+    pub loop_time_s: f64,
     /// Per component, `Component::time` (its visits in the time loop and its other calls).
     pub time_in_components_s: Vec<ComponentTime>,
     pub time_in_master_s: f64,
@@ -197,6 +203,7 @@ impl Summary {
             iterations_mean: 0.0,
             unconverged_steps: 0,
             wall_time_s: 0.0,
+            loop_time_s: 0.0,
             time_in_components_s: Vec::new(),
             time_in_master_s: 0.0,
             residual_max: Vec::new(),

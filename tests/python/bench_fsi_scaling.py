@@ -1,13 +1,14 @@
 """Benchmark: the coupled 3D pressure-wave tube (scenes/tube-3d.toml: the projection fluid and
 the membrane wall, serial IQN-ILS, tolerance 1e-6) on tubes refined in all three directions,
 (around, rings, along) = (4r, r, 10r), for the first 1 ms (10 steps of 1e-4 s, the pulse
-entering): time per coupled step with all its iterations, by component, the iterations, and
-the peak resident memory of the whole run (GNU time's maximum RSS over the master process
+entering): time per coupled step with all its iterations (the time loop's, set-up apart), by
+component, the iterations, the set-up, and the peak resident memory of the whole run (GNU time's maximum RSS over the master process
 tree). Run with `cargo xtask bench --fsi-scaling`; the table goes to stdout (docs/fluid-3d.md).
 
-    python bench_fsi_scaling.py [--levels R ...] [--set KEY=VALUE ...]
+    python bench_fsi_scaling.py [--levels R ...] [--set KEY=VALUE ...] [--master BIN --fmu-dir DIR]
 
-runs only the levels given, each with the overrides (`--set coupling.interface=robin-neumann`)."""
+runs only the levels given, each with the overrides (`--set coupling.interface=robin-neumann`),
+and with another build's master and FMUs (packaged before) if given."""
 
 import argparse
 import json
@@ -22,9 +23,13 @@ from run_output import ROOT, scene_with_mesh, tube_nodes
 LEVELS = [5, 7, 9, 11, 14]
 
 
-def run(scene, out, sets):
-    """Package and run the scene; its summary and the peak RSS (MB) of the run."""
-    args = ["/usr/bin/time", "-f", "%M", "cargo", "xtask", "run", str(scene), "--out", str(out), "--quiet", "--set", "time.stop=0.001"]
+def run(scene, out, sets, master=None, fmu_dir=None):
+    """Package and run the scene (or, with `master` and `fmu_dir`, run that binary on FMUs
+    packaged before); its summary and the peak RSS (MB) of the run."""
+    if master:
+        args = ["/usr/bin/time", "-f", "%M", master, "run", str(scene), "--fmu-dir", str(fmu_dir), "--overwrite", "--out", str(out), "--quiet", "--set", "time.stop=0.001"]
+    else:
+        args = ["/usr/bin/time", "-f", "%M", "cargo", "xtask", "run", str(scene), "--out", str(out), "--quiet", "--set", "time.stop=0.001"]
     for s in sets:
         args += ["--set", s]
     done = subprocess.run(args, capture_output=True, cwd=ROOT, text=True)
@@ -36,25 +41,32 @@ def main(argv):
     parser = argparse.ArgumentParser(description="The coupled 3D tube's step time and memory by mesh level.")
     parser.add_argument("--levels", type=int, nargs="+", default=LEVELS, help=f"refinement levels r (default {LEVELS})")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="an override for every run")
+    parser.add_argument("--master", help="a master binary to run instead of packaging (with --fmu-dir): to compare two builds")
+    parser.add_argument("--fmu-dir", help="the FMUs for --master, the scenes tube-3d-r<R> packaged in it")
     args = parser.parse_args(argv)
+    if bool(args.master) != bool(args.fmu_dir):
+        parser.error("--master and --fmu-dir go together")
     sets, levels = args.set, sorted(set(args.levels))
     if sets:
         print(f"overrides: {' '.join(sets)}\n")
-    print("| r | fluid nodes | status | iterations per step | fluid (s/step) | wall (s/step) | master (s/step) | coupled step (s) | peak RSS (MB) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    # Per step: the time loop's share only (`loop_time_s`, `loop_seconds`); unpacking, meshing
+    # and the components' set-up are the set-up column.
+    print("| r | fluid nodes | status | iterations per step | fluid (s/step) | wall (s/step) | master (s/step) | coupled step (s) | set-up (s) | peak RSS (MB) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     points = []
     with tempfile.TemporaryDirectory() as folder:
         for r in levels:
             mesh = (4 * r, r, 10 * r)
             nodes = tube_nodes(mesh)
             scene = scene_with_mesh(folder, "tube-3d.toml", f"r{r}", mesh)
-            s, rss = run(scene, Path(folder) / f"run-{r}", sets)
+            s, rss = run(scene, Path(folder) / f"run-{r}", sets, args.master, args.fmu_dir)
             steps = max(s["steps"], 1)
-            part = {c["name"]: c["seconds"] / steps for c in s["time_in_components_s"]}
-            total = s["wall_time_s"] / steps
+            part = {c["name"]: c["loop_seconds"] / steps for c in s["time_in_components_s"]}
+            total = s["loop_time_s"] / steps
+            master = total - sum(part.values())
             print(
                 f"| {r} | {nodes} | {s['status']} | {s['iterations_mean']:.2f} | {part.get('fluid', 0):.4f} | "
-                f"{part.get('wall', 0):.4f} | {s['time_in_master_s'] / steps:.4f} | {total:.4f} | {rss:.0f} |",
+                f"{part.get('wall', 0):.4f} | {master:.4f} | {total:.4f} | {s['wall_time_s'] - s['loop_time_s']:.1f} | {rss:.0f} |",
                 flush=True,
             )
             if 4000 <= nodes <= 120000:
