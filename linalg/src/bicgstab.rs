@@ -22,6 +22,16 @@ enum Column {
     Done(usize, f64),
 }
 
+/// A column's recurrence scalars.
+#[derive(Debug, Clone, Copy)]
+struct Scalars {
+    rho: f64,
+    rho_new: f64,
+    alpha: f64,
+    omega: f64,
+    state: Column,
+}
+
 /// A matrix on its pattern with the inverse of its diagonal (the right preconditioner).
 pub struct System<'a> {
     pub pattern: &'a Pattern,
@@ -29,7 +39,8 @@ pub struct System<'a> {
     pub inverse_diagonal: &'a [f64],
 }
 
-/// The work vectors, n × columns each (column-major), kept from solve to solve.
+/// The work vectors, n × columns each (column-major), and the per-column scalars, sized on
+/// the first solve and kept: a solve of the same size allocates nothing.
 #[derive(Default)]
 pub struct MultiBicgstab {
     r: Vec<f64>,
@@ -40,9 +51,11 @@ pub struct MultiBicgstab {
     t: Vec<f64>,
     p_hat: Vec<f64>,
     s_hat: Vec<f64>,
+    scalars: Vec<Scalars>,
     /// The columns still running, and those past their first half-step.
     running: Vec<usize>,
     half: Vec<usize>,
+    done: Vec<(usize, f64)>,
 }
 
 /// y_c = A x_c for the listed columns c, over the rows once per PASS columns. Each sum runs
@@ -88,109 +101,107 @@ impl MultiBicgstab {
     /// in `x`, with the system's inverse diagonal as the right preconditioner. Column c stops when its
     /// residual is at most `thresholds[c]`. Returns per column its iterations and the norm of
     /// its last residual (the recurrence's, which differs from b − A x by round-off).
-    pub fn solve(&mut self, system: &System, b: &[f64], x: &mut [f64], thresholds: &[f64], max_iterations: usize) -> Result<Vec<(usize, f64)>, String> {
+    pub fn solve(&mut self, system: &System, b: &[f64], x: &mut [f64], thresholds: &[f64], max_iterations: usize) -> Result<&[(usize, f64)], String> {
         let System { pattern, values, inverse_diagonal } = *system;
+        let MultiBicgstab { r, shadow, p, v, s, t, p_hat, s_hat, scalars, running, half, done } = self;
         let n = pattern.n();
         let columns = thresholds.len();
         assert_eq!(b.len(), n * columns, "b is n × columns");
         assert_eq!(x.len(), n * columns, "x is n × columns");
-        for w in [&mut self.r, &mut self.shadow, &mut self.p, &mut self.v, &mut self.s, &mut self.t, &mut self.p_hat, &mut self.s_hat] {
+        for w in [&mut *r, &mut *shadow, &mut *p, &mut *v, &mut *s, &mut *t, &mut *p_hat, &mut *s_hat] {
             w.resize(n * columns, 0.0);
         }
         let col = |c: usize| c * n..(c + 1) * n;
-        let all: Vec<usize> = (0..columns).collect();
-        multiply_columns(pattern, values, x, &mut self.r, &all);
-        for (r, b) in self.r.iter_mut().zip(b) {
+        running.clear();
+        running.extend(0..columns);
+        multiply_columns(pattern, values, x, r, running);
+        for (r, b) in r.iter_mut().zip(b) {
             *r = b - *r;
         }
-        self.shadow.copy_from_slice(&self.r);
-        self.p.fill(0.0);
-        self.v.fill(0.0);
-        let mut state: Vec<Column> = (0..columns)
-            .map(|c| {
-                let r0 = dot(&self.r[col(c)], &self.r[col(c)]).sqrt();
-                if r0 <= thresholds[c] { Column::Done(0, r0) } else { Column::Running }
-            })
-            .collect();
-        let (mut rho, mut alpha, mut omega) = (vec![1.0; columns], vec![1.0; columns], vec![1.0; columns]);
-        let mut rho_new = vec![0.0; columns];
-        let (mut running, mut half) = (std::mem::take(&mut self.running), std::mem::take(&mut self.half));
+        shadow.copy_from_slice(r);
+        p.fill(0.0);
+        v.fill(0.0);
+        scalars.clear();
+        scalars.extend((0..columns).map(|c| {
+            let r0 = dot(&r[col(c)], &r[col(c)]).sqrt();
+            let state = if r0 <= thresholds[c] { Column::Done(0, r0) } else { Column::Running };
+            Scalars { rho: 1.0, rho_new: 0.0, alpha: 1.0, omega: 1.0, state }
+        }));
         for iteration in 1..=max_iterations {
             running.clear();
-            running.extend((0..columns).filter(|&c| state[c] == Column::Running));
+            running.extend((0..columns).filter(|&c| scalars[c].state == Column::Running));
             if running.is_empty() {
                 break;
             }
-            for &c in &running {
-                let range = col(c);
-                rho_new[c] = dot(&self.shadow[range.clone()], &self.r[range.clone()]);
-                if rho_new[c] == 0.0 || !rho_new[c].is_finite() {
-                    return Err(format!("BiCGSTAB broke down in column {c} at iteration {iteration} (ρ = {:e})", rho_new[c]));
+            for &c in running.iter() {
+                let (range, k) = (col(c), &mut scalars[c]);
+                k.rho_new = dot(&shadow[range.clone()], &r[range.clone()]);
+                if k.rho_new == 0.0 || !k.rho_new.is_finite() {
+                    return Err(format!("BiCGSTAB broke down in column {c} at iteration {iteration} (ρ = {:e})", k.rho_new));
                 }
-                let beta = (rho_new[c] / rho[c]) * (alpha[c] / omega[c]);
-                for k in range {
-                    self.p[k] = self.r[k] + beta * (self.p[k] - omega[c] * self.v[k]);
-                    self.p_hat[k] = inverse_diagonal[k - c * n] * self.p[k];
+                let beta = (k.rho_new / k.rho) * (k.alpha / k.omega);
+                for i in range {
+                    p[i] = r[i] + beta * (p[i] - k.omega * v[i]);
+                    p_hat[i] = inverse_diagonal[i - c * n] * p[i];
                 }
             }
-            multiply_columns(pattern, values, &self.p_hat, &mut self.v, &running);
+            multiply_columns(pattern, values, p_hat, v, running);
             half.clear();
-            for &c in &running {
-                let range = col(c);
-                let shadow_v = dot(&self.shadow[range.clone()], &self.v[range.clone()]);
+            for &c in running.iter() {
+                let (range, k) = (col(c), &mut scalars[c]);
+                let shadow_v = dot(&shadow[range.clone()], &v[range.clone()]);
                 if shadow_v == 0.0 || !shadow_v.is_finite() {
                     return Err(format!("BiCGSTAB broke down in column {c} at iteration {iteration} (r̂·v = {shadow_v:e})"));
                 }
-                alpha[c] = rho_new[c] / shadow_v;
-                for k in range.clone() {
-                    self.s[k] = self.r[k] - alpha[c] * self.v[k];
+                k.alpha = k.rho_new / shadow_v;
+                for i in range.clone() {
+                    s[i] = r[i] - k.alpha * v[i];
                 }
-                let size = dot(&self.s[range.clone()], &self.s[range.clone()]).sqrt();
+                let size = dot(&s[range.clone()], &s[range.clone()]).sqrt();
                 if size <= thresholds[c] {
-                    for k in range {
-                        x[k] += alpha[c] * self.p_hat[k];
+                    for i in range {
+                        x[i] += k.alpha * p_hat[i];
                     }
-                    state[c] = Column::Done(iteration, size);
+                    k.state = Column::Done(iteration, size);
                 } else {
-                    for k in range {
-                        self.s_hat[k] = inverse_diagonal[k - c * n] * self.s[k];
+                    for i in range {
+                        s_hat[i] = inverse_diagonal[i - c * n] * s[i];
                     }
                     half.push(c);
                 }
             }
-            multiply_columns(pattern, values, &self.s_hat, &mut self.t, &half);
-            for &c in &half {
-                let range = col(c);
-                let tt = dot(&self.t[range.clone()], &self.t[range.clone()]);
+            multiply_columns(pattern, values, s_hat, t, half);
+            for &c in half.iter() {
+                let (range, k) = (col(c), &mut scalars[c]);
+                let tt = dot(&t[range.clone()], &t[range.clone()]);
                 if tt == 0.0 || !tt.is_finite() {
                     return Err(format!("BiCGSTAB broke down in column {c} at iteration {iteration} (t·t = {tt:e})"));
                 }
-                omega[c] = dot(&self.t[range.clone()], &self.s[range.clone()]) / tt;
-                for k in range.clone() {
-                    x[k] += alpha[c] * self.p_hat[k] + omega[c] * self.s_hat[k];
-                    self.r[k] = self.s[k] - omega[c] * self.t[k];
+                k.omega = dot(&t[range.clone()], &s[range.clone()]) / tt;
+                for i in range.clone() {
+                    x[i] += k.alpha * p_hat[i] + k.omega * s_hat[i];
+                    r[i] = s[i] - k.omega * t[i];
                 }
-                let size = dot(&self.r[range.clone()], &self.r[range]).sqrt();
+                let size = dot(&r[range.clone()], &r[range]).sqrt();
                 if size <= thresholds[c] {
-                    state[c] = Column::Done(iteration, size);
-                } else if omega[c] == 0.0 {
+                    k.state = Column::Done(iteration, size);
+                } else if k.omega == 0.0 {
                     return Err(format!("BiCGSTAB broke down in column {c} at iteration {iteration} (ω = 0)"));
                 }
-                rho[c] = rho_new[c];
+                k.rho = k.rho_new;
             }
         }
-        (self.running, self.half) = (running, half);
-        state
-            .iter()
-            .enumerate()
-            .map(|(c, s)| match s {
-                Column::Done(k, size) => Ok((*k, *size)),
+        done.clear();
+        for (c, k) in scalars.iter().enumerate() {
+            match k.state {
+                Column::Done(iterations, size) => done.push((iterations, size)),
                 Column::Running => {
-                    let residual = dot(&self.r[col(c)], &self.r[col(c)]).sqrt();
-                    Err(format!("BiCGSTAB did not converge in {max_iterations} iterations: column {c}'s residual {residual:e}, wanted {:e}", thresholds[c]))
+                    let residual = dot(&r[col(c)], &r[col(c)]).sqrt();
+                    return Err(format!("BiCGSTAB did not converge in {max_iterations} iterations: column {c}'s residual {residual:e}, wanted {:e}", thresholds[c]));
                 }
-            })
-            .collect()
+            }
+        }
+        Ok(done)
     }
 }
 
@@ -246,8 +257,8 @@ mod tests {
         let mut x = vec![0.0; 3 * n];
         x[2 * n..].copy_from_slice(&exact[2 * n..]);
         let thresholds = [1e-10, 1e-6, 1e-10];
-        let iterations = MultiBicgstab::default().solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b, &mut x, &thresholds, 500).unwrap();
-        let iterations: Vec<usize> = iterations.iter().map(|c| c.0).collect();
+        let mut solver = MultiBicgstab::default();
+        let iterations: Vec<usize> = solver.solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b, &mut x, &thresholds, 500).unwrap().iter().map(|c| c.0).collect();
         eprintln!("iterations per column: {iterations:?}");
         for c in 0..3 {
             let r = residual(&pattern, &values, &b[c * n..(c + 1) * n], &x[c * n..(c + 1) * n]);
@@ -258,8 +269,8 @@ mod tests {
         assert!(iterations[0] > 1 && iterations[1] > 1, "{iterations:?}");
         // Solved alone, a column takes the same iterations and the same bits.
         let mut alone = vec![0.0; n];
-        let one = MultiBicgstab::default().solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b[..n], &mut alone, &thresholds[..1], 500).unwrap();
-        assert_eq!(one[0].0, iterations[0]);
+        let one = MultiBicgstab::default().solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b[..n], &mut alone, &thresholds[..1], 500).unwrap()[0];
+        assert_eq!(one.0, iterations[0]);
         assert!(alone.iter().zip(&x[..n]).all(|(a, b)| a.to_bits() == b.to_bits()));
     }
 

@@ -11,7 +11,8 @@
 //! - [`JacobiBicgstab`]: BiCGSTAB ([`crate::bicgstab`]) with a diagonal preconditioner, for the
 //!   non-symmetric, mass-dominated momentum matrices of small time steps.
 //!
-//! Nothing allocates in a solve: every workspace is sized in `new` or `setup`.
+//! Nothing allocates in a solve: every workspace is sized in `new` or `setup` (BiCGSTAB's on
+//! its first solve).
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky};
@@ -209,7 +210,7 @@ impl JacobiBicgstab {
         let system = System { pattern: &self.pattern, values, inverse_diagonal: &self.inverse_diagonal };
         let columns = self.solver.solve(&system, b, x, &self.thresholds, self.tolerance.max_iterations)?;
         let mut total = SolveInfo::default();
-        for (iterations, residual) in columns {
+        for &(iterations, residual) in columns {
             total.iterations += iterations;
             total.residual = total.residual.max(if norm > 0.0 { residual / norm } else { 0.0 });
         }
