@@ -30,9 +30,10 @@ pub struct Options {
 /// bytes of rows or after this long: few writes in a fast run, fresh files in a slow one.
 const FLUSH_BYTES: usize = 1 << 20;
 const FLUSH_EVERY: Duration = Duration::from_secs(1);
-/// Ticks between two looks at the wall clock: at most 1 ms at any time-stamp counter's rate
-/// (1–5 GHz) or in nanoseconds. `Instant::now` read after every 0D step was 3% of a 10⁵-step
-/// run; a tick count is a few nanoseconds.
+/// Ticks between two looks at the wall clock: 1 ms at a time-stamp counter's 1 GHz, less at
+/// the faster rates of today's processors, and 1 ms where ticks are nanoseconds (no invariant
+/// counter; there a tick count is itself a clock read and nothing is saved). `Instant::now`
+/// read after every 0D step was 3% of a 10⁵-step run; `rdtsc` is a few nanoseconds.
 const LOOK_TICKS: u64 = 1_000_000;
 
 /// Whether FLUSH_EVERY has passed since `last_flush`, reading the wall clock at most once per

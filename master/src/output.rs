@@ -116,7 +116,8 @@ pub struct ComponentTime {
     pub name: String,
     pub seconds: f64,
     /// Of `seconds`, the part within the time loop (without instantiation, initialization
-    /// and set-up): what a step costs.
+    /// and set-up): what its steps cost, with its state saves for checkpoints and its
+    /// output-row reads.
     pub loop_seconds: f64,
 }
 
@@ -136,8 +137,9 @@ pub struct Summary {
     /// Steps accepted at the iteration limit (on_max_iterations = "accept").
     pub unconverged_steps: u64,
     pub wall_time_s: f64,
-    /// Of `wall_time_s`, the time loop's: without unpacking, instantiation, initialization
-    /// and restoring a checkpoint, which a short run would otherwise spread over its steps.
+    /// Of `wall_time_s` (which starts after unpacking), the time loop's: without instantiation,
+    /// initialization and restoring a checkpoint, which a short run would otherwise spread over
+    /// its steps. Checkpoints saved and output rows written during the run are in it.
     pub loop_time_s: f64,
     /// Per component, `Component::time` (its visits in the time loop and its other calls).
     pub time_in_components_s: Vec<ComponentTime>,

@@ -49,7 +49,7 @@ def main(argv):
     sets, levels = args.set, sorted(set(args.levels))
     if sets:
         print(f"overrides: {' '.join(sets)}\n")
-    # Per step: the time loop's share only (`loop_time_s`, `loop_seconds`); unpacking, meshing
+    # Per step: the time loop's share only (`loop_time_s`, `loop_seconds`); instantiation, meshing
     # and the components' set-up are the set-up column.
     print("| r | fluid nodes | status | iterations per step | fluid (s/step) | wall (s/step) | master (s/step) | coupled step (s) | set-up (s) | peak RSS (MB) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -61,7 +61,10 @@ def main(argv):
             scene = scene_with_mesh(folder, "tube-3d.toml", f"r{r}", mesh)
             s, rss = run(scene, Path(folder) / f"run-{r}", sets, args.master, args.fmu_dir)
             steps = max(s["steps"], 1)
-            part = {c["name"]: c["loop_seconds"] / steps for c in s["time_in_components_s"]}
+            # A master before loop_time_s (commit c664342) gives whole-run times only: its rows
+            # then include the set-up, and the set-up column reads 0.
+            part = {c["name"]: c.get("loop_seconds", c["seconds"]) / steps for c in s["time_in_components_s"]}
+            s.setdefault("loop_time_s", s["wall_time_s"])
             total = s["loop_time_s"] / steps
             master = total - sum(part.values())
             print(
