@@ -52,6 +52,7 @@ pub struct MultiBicgstab {
     p_hat: Vec<f64>,
     s_hat: Vec<f64>,
     scalars: Vec<Scalars>,
+    thresholds: Vec<f64>,
     /// The columns still running, and those past their first half-step.
     running: Vec<usize>,
     half: Vec<usize>,
@@ -99,13 +100,14 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 impl MultiBicgstab {
     /// Solve A x_c = b_c for every column c of `b` (column-major, n × columns) from the guesses
     /// in `x`, with the system's inverse diagonal as the right preconditioner. Column c stops when its
-    /// residual is at most `thresholds[c]`. Returns per column its iterations and the norm of
-    /// its last residual (the recurrence's, which differs from b − A x by round-off).
-    pub fn solve(&mut self, system: &System, b: &[f64], x: &mut [f64], thresholds: &[f64], max_iterations: usize) -> Result<&[(usize, f64)], String> {
+    /// residual is at most max(`relative` ‖r₀‖, `absolute[c]`), r₀ its initial residual.
+    /// Returns per column its iterations and the norm of its last residual (the recurrence's,
+    /// which differs from b − A x by round-off).
+    pub fn solve(&mut self, system: &System, b: &[f64], x: &mut [f64], relative: f64, absolute: &[f64], max_iterations: usize) -> Result<&[(usize, f64)], String> {
         let System { pattern, values, inverse_diagonal } = *system;
-        let MultiBicgstab { r, shadow, p, v, s, t, p_hat, s_hat, scalars, running, half, done } = self;
+        let MultiBicgstab { r, shadow, p, v, s, t, p_hat, s_hat, scalars, thresholds, running, half, done } = self;
         let n = pattern.n();
-        let columns = thresholds.len();
+        let columns = absolute.len();
         assert_eq!(b.len(), n * columns, "b is n × columns");
         assert_eq!(x.len(), n * columns, "x is n × columns");
         for w in [&mut *r, &mut *shadow, &mut *p, &mut *v, &mut *s, &mut *t, &mut *p_hat, &mut *s_hat] {
@@ -122,8 +124,10 @@ impl MultiBicgstab {
         p.fill(0.0);
         v.fill(0.0);
         scalars.clear();
+        thresholds.clear();
         scalars.extend((0..columns).map(|c| {
             let r0 = dot(&r[col(c)], &r[col(c)]).sqrt();
+            thresholds.push((relative * r0).max(absolute[c]));
             let state = if r0 <= thresholds[c] { Column::Done(0, r0) } else { Column::Running };
             Scalars { rho: 1.0, rho_new: 0.0, alpha: 1.0, omega: 1.0, state }
         }));
@@ -258,7 +262,7 @@ mod tests {
         x[2 * n..].copy_from_slice(&exact[2 * n..]);
         let thresholds = [1e-10, 1e-6, 1e-10];
         let mut solver = MultiBicgstab::default();
-        let iterations: Vec<usize> = solver.solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b, &mut x, &thresholds, 500).unwrap().iter().map(|c| c.0).collect();
+        let iterations: Vec<usize> = solver.solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b, &mut x, 0.0, &thresholds, 500).unwrap().iter().map(|c| c.0).collect();
         eprintln!("iterations per column: {iterations:?}");
         for c in 0..3 {
             let r = residual(&pattern, &values, &b[c * n..(c + 1) * n], &x[c * n..(c + 1) * n]);
@@ -269,7 +273,7 @@ mod tests {
         assert!(iterations[0] > 1 && iterations[1] > 1, "{iterations:?}");
         // Solved alone, a column takes the same iterations and the same bits.
         let mut alone = vec![0.0; n];
-        let one = MultiBicgstab::default().solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b[..n], &mut alone, &thresholds[..1], 500).unwrap()[0];
+        let one = MultiBicgstab::default().solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b[..n], &mut alone, 0.0, &thresholds[..1], 500).unwrap()[0];
         assert_eq!(one.0, iterations[0]);
         assert!(alone.iter().zip(&x[..n]).all(|(a, b)| a.to_bits() == b.to_bits()));
     }
@@ -280,7 +284,7 @@ mod tests {
         let inverse: Vec<f64> = (0..200).map(|i| 1.0 / values[pattern.diagonal_slot(i)]).collect();
         let b = vec![1.0; 200];
         let mut x = vec![0.0; 200];
-        let e = MultiBicgstab::default().solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b, &mut x, &[1e-14], 2).unwrap_err();
+        let e = MultiBicgstab::default().solve(&System { pattern: &pattern, values: &values, inverse_diagonal: &inverse }, &b, &mut x, 0.0, &[1e-14], 2).unwrap_err();
         assert!(e.contains("did not converge in 2 iterations") && e.contains("column 0"), "{e}");
     }
 }

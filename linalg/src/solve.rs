@@ -47,14 +47,6 @@ pub struct Tolerance {
 /// Round-off floor of a stopping test, relative to ‖b‖.
 pub(crate) const FLOOR: f64 = 1e-14;
 
-/// The absolute stopping threshold for A x = b from the guess x.
-fn threshold(pattern: &Pattern, values: &[f64], b: &[f64], x: &[f64], tolerance: &Tolerance, work: &mut [f64]) -> f64 {
-    pattern.multiply(values, x, work);
-    let r0 = b.iter().zip(work.iter()).map(|(b, ax)| (b - ax) * (b - ax)).sum::<f64>().sqrt();
-    let norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
-    (tolerance.relative * r0).max(FLOOR * norm).max(tolerance.absolute)
-}
-
 impl Default for Tolerance {
     fn default() -> Self {
         Tolerance { relative: 1e-10, absolute: 0.0, max_iterations: 500 }
@@ -175,16 +167,16 @@ impl SpdSolver for Multigrid {
 /// columns of one solve share the passes over the matrix).
 pub struct JacobiBicgstab {
     pattern: std::sync::Arc<Pattern>,
-    work: Vec<f64>,
     inverse_diagonal: Vec<f64>,
     tolerance: Tolerance,
     solver: MultiBicgstab,
-    thresholds: Vec<f64>,
+    /// Per column, the absolute part of its stopping threshold.
+    floors: Vec<f64>,
 }
 
 impl JacobiBicgstab {
     pub fn new(pattern: std::sync::Arc<Pattern>, tolerance: Tolerance) -> JacobiBicgstab {
-        JacobiBicgstab { work: vec![0.0; pattern.n()], inverse_diagonal: vec![1.0; pattern.n()], pattern, tolerance, solver: MultiBicgstab::default(), thresholds: Vec::new() }
+        JacobiBicgstab { inverse_diagonal: vec![1.0; pattern.n()], pattern, tolerance, solver: MultiBicgstab::default(), floors: Vec::new() }
     }
 
     /// Solve A X = B for the columns of B (column-major, n × columns); X holds the initial
@@ -202,13 +194,10 @@ impl JacobiBicgstab {
         // were nearly dependent: a flow along one axis leaves the other two components'
         // right-hand sides near zero). The floor is relative to the norm of all columns.
         let norm = b.iter().map(|v| v * v).sum::<f64>().sqrt();
-        self.thresholds.clear();
-        for (bj, xj) in b.chunks(n).zip(x.chunks(n)) {
-            let t = threshold(&self.pattern, values, bj, xj, &self.tolerance, &mut self.work).max(FLOOR * norm);
-            self.thresholds.push(t);
-        }
+        self.floors.clear();
+        self.floors.resize(b.len() / n, (FLOOR * norm).max(self.tolerance.absolute));
         let system = System { pattern: &self.pattern, values, inverse_diagonal: &self.inverse_diagonal };
-        let columns = self.solver.solve(&system, b, x, &self.thresholds, self.tolerance.max_iterations)?;
+        let columns = self.solver.solve(&system, b, x, self.tolerance.relative, &self.floors, self.tolerance.max_iterations)?;
         let mut total = SolveInfo::default();
         for &(iterations, residual) in columns {
             total.iterations += iterations;

@@ -24,10 +24,7 @@ pub fn phi(a: f64) -> f64 {
 /// One exact step of `τ x' = g − x` with g linear from g0 to g1 over a step of length h.
 /// τ = 0 means x follows g instantly; τ = ∞ means x does not move.
 pub fn relax(x0: f64, g0: f64, g1: f64, tau: f64, h: f64) -> f64 {
-    if tau == 0.0 {
-        return g1;
-    }
-    Coefficients::new(h / tau).apply(x0, g0, g1)
+    Memo::default().relax(x0, g0, g1, tau, h)
 }
 
 /// The three weights of `relax` for one a = h/τ.
@@ -56,7 +53,7 @@ impl Coefficients {
 pub struct Memo(Option<Coefficients>);
 
 impl Memo {
-    /// `relax` for τ > 0, through the cache.
+    /// `relax`, through the cache (τ = 0: x follows g at once).
     pub fn relax(&mut self, x0: f64, g0: f64, g1: f64, tau: f64, h: f64) -> f64 {
         if tau == 0.0 {
             return g1;

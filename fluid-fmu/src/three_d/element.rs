@@ -113,14 +113,8 @@ pub fn mass(tet: &Tet, a: usize, b: usize) -> f64 {
 }
 
 impl ElementState {
-    /// The history's load on node a: ρ(h, φ_a) + τρ(h, ū·∇φ_a), with h the nodal history
-    /// (BDF terms of past velocities over Δt).
-    pub fn history_load(&self, tet: &Tet, rho: f64, hist: &[Point; 4], a: usize) -> Point {
-        self.history_loads(tet, rho, hist)[a]
-    }
-
-    /// `history_load` for the four nodes at once (the element's sums taken once), in the same
-    /// order of operations.
+    /// The history's load on each node a: ρ(h, φ_a) + τρ(h, ū·∇φ_a), with h the nodal history
+    /// (BDF terms of past velocities over Δt); the element's sums taken once.
     #[inline(always)]
     pub fn history_loads(&self, tet: &Tet, rho: f64, hist: &[Point; 4]) -> [Point; 4] {
         let mut sum = [0.0; 3];
