@@ -27,21 +27,30 @@
 //! `InitialGuessStatus::MaybeNonZero` and x = 0: in faer 0.24.4 `Zero` never copies b into the
 //! residual, so CG iterates on uninitialised memory and reports convergence to a wrong answer.
 //!
+//! Threads: a level of at least `parallel::PARALLEL_ENTRIES` entries is split into row blocks
+//! (`parallel::row_blocks`), a thread each. Its products are split by rows; its Gauss–Seidel
+//! is hybrid: each block sweeps its own rows with its newest values and reads the other
+//! blocks' values from before the sweep (block Jacobi between blocks, Gauss–Seidel within).
+//! The split depends on the matrix only, so one thread gives the same bits as two.
+//!
 //! Limits: scalar problems only (one near-null vector, the constant; elasticity would need the
-//! rigid-body modes). Serial, and Gauss–Seidel does not parallelise; the cycle is memory-bound
-//! (about 7 ns per fine nonzero in cache, 11 ns beyond it). The matrix must be definite: a
+//! rigid-body modes). The cycle is memory-bound (about 7 ns per fine nonzero in cache, 11 ns
+//! beyond it, on one thread). The matrix must be definite: a
 //! pure-Neumann pressure matrix (singular) fails in the coarse Cholesky with an Err unless one
 //! pressure is pinned. Symmetry is assumed, not checked. Anisotropy not aligned with the mesh
 //! and high-contrast coefficients slow the convergence; strong aligned anisotropy coarsens
 //! along it only (semi-coarsening), which raises the complexity.
 
 use std::fmt;
+use std::ops::Range;
 use std::sync::{Mutex, PoisonError};
 
 use faer::dyn_stack::{MemStack, StackReq};
 use faer::matrix_free::{LinOp, Precond};
 use faer::sparse::SparseRowMatRef;
 use faer::{Mat, MatMut, MatRef, Par, Side};
+
+use crate::parallel;
 
 /// Marks "no aggregate" and "no slot yet" in index arrays.
 const NONE: usize = usize::MAX;
@@ -192,6 +201,9 @@ struct CycleMatrix {
     row_ptr: Vec<u32>,
     col_idx: Vec<u32>,
     val: Vec<f32>,
+    /// Row blocks (`parallel::row_blocks`): products run a thread per block, and Gauss–Seidel
+    /// is hybrid across blocks.
+    blocks: Vec<usize>,
 }
 
 impl CycleMatrix {
@@ -212,7 +224,8 @@ impl CycleMatrix {
                 return Err(format!("AMG: matrix entry ({row}, {}) = {:e} is outside single precision's range", a.col_idx[k], a.val[k]));
             }
         }
-        Ok(CycleMatrix { row_ptr: a.row_ptr.iter().map(|&p| p as u32).collect(), col_idx: a.col_idx.iter().map(|&j| j as u32).collect(), val })
+        let blocks = parallel::row_blocks(&a.row_ptr);
+        Ok(CycleMatrix { row_ptr: a.row_ptr.iter().map(|&p| p as u32).collect(), col_idx: a.col_idx.iter().map(|&j| j as u32).collect(), val, blocks })
     }
 
     fn nrows(&self) -> usize {
@@ -223,28 +236,71 @@ impl CycleMatrix {
         self.val.len()
     }
 
+    #[inline(always)]
     fn row_dot(&self, i: usize, x: &[f64]) -> f64 {
         let (start, end) = (self.row_ptr[i] as usize, self.row_ptr[i + 1] as usize);
         self.col_idx[start..end].iter().zip(&self.val[start..end]).map(|(&j, &v)| v as f64 * x[j as usize]).sum()
     }
 
-    /// y = self · x, or y += self · x when `accumulate`.
-    fn spmv(&self, x: &[f64], y: &mut [f64], accumulate: bool) {
-        for (i, yi) in y.iter_mut().enumerate() {
-            let product = self.row_dot(i, x);
-            *yi = if accumulate { *yi + product } else { product };
+    /// Row i times x, with x's entries of the rows `own` read from `part` (x[own]) and the
+    /// others from `x`.
+    #[inline(always)]
+    fn row_dot_within(&self, i: usize, own: &Range<usize>, part: &[f64], x: &[f64]) -> f64 {
+        let (start, end) = (self.row_ptr[i] as usize, self.row_ptr[i + 1] as usize);
+        let mut sum = 0.0;
+        for (&j, &v) in self.col_idx[start..end].iter().zip(&self.val[start..end]) {
+            let (j, k) = (j as usize, (j as usize).wrapping_sub(own.start));
+            sum += v as f64 * if k < part.len() { part[k] } else { x[j] };
         }
+        sum
+    }
+
+    /// y = self · x, or y += self · x when `accumulate`; a thread per row block.
+    fn spmv(&self, x: &[f64], y: &mut [f64], accumulate: bool) {
+        parallel::for_blocks(y, 1, &self.blocks, |_, rows, part| {
+            for (i, yi) in rows.zip(part) {
+                let product = self.row_dot(i, x);
+                *yi = if accumulate { *yi + product } else { product };
+            }
+        });
+    }
+
+    /// y = b − self · x, a thread per row block.
+    fn residual(&self, b: &[f64], x: &[f64], y: &mut [f64]) {
+        parallel::for_blocks(y, 1, &self.blocks, |_, rows, part| {
+            for (i, yi) in rows.zip(part) {
+                *yi = b[i] - self.row_dot(i, x);
+            }
+        });
     }
 }
 
-/// One Gauss–Seidel sweep, x_i += (b_i − (A x)_i) / a_ii, in increasing or decreasing order.
-fn gauss_seidel(a: &CycleMatrix, inv_diag: &[f64], b: &[f64], x: &mut [f64], forward: bool) {
-    let mut relax = |i: usize| x[i] += (b[i] - a.row_dot(i, x)) * inv_diag[i];
-    if forward {
-        (0..a.nrows()).for_each(&mut relax);
-    } else {
-        (0..a.nrows()).rev().for_each(&mut relax);
+/// One Gauss–Seidel sweep, x_i += (b_i − (A x)_i) / a_ii, in increasing or decreasing order:
+/// hybrid across the matrix's row blocks, a thread each. Within a block it reads the block's
+/// newest values; across blocks, the values from before the sweep (kept in `before`), as
+/// block Jacobi would. The backward sweep is still the forward one's adjoint (both take the
+/// same blocks), so the V-cycle stays symmetric. One block is plain Gauss–Seidel.
+fn gauss_seidel(a: &CycleMatrix, inv_diag: &[f64], b: &[f64], x: &mut [f64], forward: bool, before: &mut [f64]) {
+    if a.blocks.len() == 2 {
+        let mut relax = |i: usize| x[i] += (b[i] - a.row_dot(i, x)) * inv_diag[i];
+        if forward {
+            (0..a.nrows()).for_each(&mut relax);
+        } else {
+            (0..a.nrows()).rev().for_each(&mut relax);
+        }
+        return;
     }
+    before.copy_from_slice(x);
+    let before = &*before;
+    parallel::for_blocks(x, 1, &a.blocks, |_, rows, part| {
+        let start = rows.start;
+        let mut relax = |i: usize| part[i - start] += (b[i] - a.row_dot_within(i, &rows, part, before)) * inv_diag[i];
+        if forward {
+            rows.clone().for_each(&mut relax);
+        } else {
+            rows.clone().rev().for_each(&mut relax);
+        }
+    });
 }
 
 /// Marks the strong off-diagonal entries (aligned with `a.val`): |a_ij| ≥ θ sqrt(a_ii a_jj).
@@ -404,6 +460,8 @@ struct Work {
     x: Vec<f64>,
     b: Vec<f64>,
     residual: Vec<f64>,
+    /// x before a hybrid Gauss–Seidel sweep.
+    before: Vec<f64>,
 }
 
 /// The SA-AMG hierarchy; `apply` performs one V-cycle.
@@ -444,7 +502,7 @@ impl Amg {
         }
         let coarse_solver = CoarseSolver::new(&a, &diag, params.coarse_size.max(DENSE_LIMIT))?;
         let sizes = levels.iter().map(|l| l.a.nrows()).chain([a.nrows()]);
-        let work = sizes.map(|m| Work { x: vec![0.0; m], b: vec![0.0; m], residual: vec![0.0; m] }).collect();
+        let work = sizes.map(|m| Work { x: vec![0.0; m], b: vec![0.0; m], residual: vec![0.0; m], before: vec![0.0; m] }).collect();
         Ok(Amg { levels, coarsest: CycleMatrix::new(&a)?, coarse_solver, sweeps: params.smoothing_sweeps, work: Mutex::new(work) })
     }
 
@@ -468,6 +526,11 @@ impl Amg {
         total as f64 / self.levels.first().map_or(self.coarsest.nnz(), |l| l.a.nnz()) as f64
     }
 
+    /// Levels whose matrix is split into row blocks (a thread each, hybrid Gauss–Seidel).
+    pub fn split_levels(&self) -> usize {
+        self.levels.iter().map(|l| &l.a).chain([&self.coarsest]).filter(|a| a.blocks.len() > 2).count()
+    }
+
     /// Unknowns per level, finest first.
     pub fn sizes(&self) -> Vec<usize> {
         self.levels.iter().map(|l| l.a.nrows()).chain([self.coarsest.nrows()]).collect()
@@ -485,25 +548,25 @@ impl Amg {
             let w = &mut fine[l];
             w.x.fill(0.0);
             for _ in 0..self.sweeps {
-                gauss_seidel(&level.a, &level.inv_diag, &w.b, &mut w.x, true);
+                gauss_seidel(&level.a, &level.inv_diag, &w.b, &mut w.x, true, &mut w.before);
             }
-            (0..w.b.len()).for_each(|i| w.residual[i] = w.b[i] - level.a.row_dot(i, &w.x));
+            level.a.residual(&w.b, &w.x, &mut w.residual);
             level.restriction.spmv(&w.residual, &mut coarse[0].b, false);
         }
         if let Some(w) = work.last_mut() {
-            self.solve_coarsest(&w.b, &mut w.x);
+            self.solve_coarsest(&w.b, &mut w.x, &mut w.before);
         }
         for (l, level) in self.levels.iter().enumerate().rev() {
             let (fine, coarse) = work.split_at_mut(l + 1);
             let w = &mut fine[l];
             level.prolongation.spmv(&coarse[0].x, &mut w.x, true);
             for _ in 0..self.sweeps {
-                gauss_seidel(&level.a, &level.inv_diag, &w.b, &mut w.x, false);
+                gauss_seidel(&level.a, &level.inv_diag, &w.b, &mut w.x, false, &mut w.before);
             }
         }
     }
 
-    fn solve_coarsest(&self, b: &[f64], x: &mut [f64]) {
+    fn solve_coarsest(&self, b: &[f64], x: &mut [f64], before: &mut [f64]) {
         let n = b.len();
         match &self.coarse_solver {
             CoarseSolver::Cholesky(l) => {
@@ -520,8 +583,8 @@ impl Amg {
             }
             CoarseSolver::Smoother(inv_diag) => {
                 x.fill(0.0);
-                (0..COARSE_SWEEPS).for_each(|_| gauss_seidel(&self.coarsest, inv_diag, b, x, true));
-                (0..COARSE_SWEEPS).for_each(|_| gauss_seidel(&self.coarsest, inv_diag, b, x, false));
+                (0..COARSE_SWEEPS).for_each(|_| gauss_seidel(&self.coarsest, inv_diag, b, x, true, before));
+                (0..COARSE_SWEEPS).for_each(|_| gauss_seidel(&self.coarsest, inv_diag, b, x, false, before));
             }
         }
     }

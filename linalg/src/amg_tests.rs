@@ -158,9 +158,17 @@ fn iterations_stay_flat_under_refinement_p1_tetrahedra() {
 
 #[test]
 fn vcycle_is_symmetric_positive_definite() {
-    let problem = poisson_p1(16, 3);
-    let n = problem.b.len();
-    let amg = Amg::new(problem.a.as_ref(), &AmgParams { coarse_size: 50, ..AmgParams::default() }).expect("AMG setup");
+    // 16³: one row block per level; 30³ (300k entries): the finest level split, its
+    // Gauss–Seidel hybrid across the blocks.
+    for (m, split) in [(16, 0), (30, 1)] {
+        let problem = poisson_p1(m, 3);
+        let amg = Amg::new(problem.a.as_ref(), &AmgParams { coarse_size: 50, ..AmgParams::default() }).expect("AMG setup");
+        assert_eq!(amg.split_levels(), split, "levels split into row blocks at {m}³");
+        assert_symmetric_positive_definite(&amg, problem.b.len());
+    }
+}
+
+fn assert_symmetric_positive_definite(amg: &Amg, n: usize) {
     assert!(amg.levels() >= 3, "a hierarchy deep enough to test, got {:?}", amg.sizes());
     let dot = |p: &[f64], q: &[f64]| p.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
     let mut state = 12345;

@@ -9,6 +9,7 @@
 //! leaves the other components' right-hand sides nearly zero or nearly dependent, cannot
 //! make them break down together.
 
+use crate::parallel;
 use crate::pattern::Pattern;
 
 /// Columns per pass over the matrix: the accumulators of one row stay in registers.
@@ -74,23 +75,31 @@ fn multiply_columns(pattern: &Pattern, values: &[f64], x: &[f64], y: &mut [f64],
     }
 }
 
-/// One pass for K columns: the row's entries and column indices as slices, so that the
-/// inner loop has no bounds checks on the matrix.
+/// One pass for K columns, a thread per row block: the row's entries and column indices as
+/// slices, so that the inner loop has no bounds checks on the matrix.
 #[inline(always)]
 fn multiply_pass<const K: usize>(pattern: &Pattern, values: &[f64], x: [&[f64]; K], y: &mut [f64], columns: [usize; K]) {
     let n = pattern.n();
-    for i in 0..n {
-        let (start, row) = (pattern.row_start(i), pattern.row(i));
-        let mut acc = [0.0; K];
-        for (&a, &j) in values[start..start + row.len()].iter().zip(row) {
+    let bounds = pattern.blocks();
+    // The K output columns (distinct), each cut at the blocks, regrouped by block.
+    let mut all: Vec<Option<&mut [f64]>> = y.chunks_mut(n).map(Some).collect();
+    let mut cut: Vec<_> = columns.iter().map(|&c| parallel::split_rows(all[c].take().expect("distinct columns"), 1, bounds).into_iter()).collect();
+    let parts: Vec<[&mut [f64]; K]> = (0..bounds.len() - 1).map(|_| std::array::from_fn(|c| cut[c].next().expect("a part per block"))).collect();
+    parallel::run(parts, |b, out| {
+        let start = bounds[b];
+        for i in start..bounds[b + 1] {
+            let (first, row) = (pattern.row_start(i), pattern.row(i));
+            let mut acc = [0.0; K];
+            for (&a, &j) in values[first..first + row.len()].iter().zip(row) {
+                for c in 0..K {
+                    acc[c] += a * x[c][j];
+                }
+            }
             for c in 0..K {
-                acc[c] += a * x[c][j];
+                out[c][i - start] = acc[c];
             }
         }
-        for c in 0..K {
-            y[columns[c] * n + i] = acc[c];
-        }
-    }
+    });
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -244,6 +253,23 @@ mod tests {
             pattern.multiply(&values, &x[c * 50..(c + 1) * 50], &mut one);
             assert!(one.iter().zip(&y[c * 50..(c + 1) * 50]).all(|(a, b)| a.to_bits() == b.to_bits()), "column {c}");
         }
+    }
+
+    #[test]
+    fn the_products_of_a_matrix_split_into_row_blocks_are_those_of_one_thread() {
+        let n = 80_000;
+        let (pattern, values) = matrix(n, 3.0, 0.4);
+        assert!(pattern.blocks().len() > 2, "a split pattern");
+        let x: Vec<f64> = (0..3 * n).map(|k| (k as f64 * 0.37).sin()).collect();
+        let mut y = vec![0.0; 3 * n];
+        multiply_columns(&pattern, &values, &x, &mut y, &[0, 2]);
+        for c in [0, 2] {
+            for i in 0..n {
+                let sum = pattern.row(i).iter().enumerate().fold(0.0, |s, (k, &j)| s + values[pattern.row_start(i) + k] * x[c * n + j]);
+                assert_eq!(sum.to_bits(), y[c * n + i].to_bits(), "column {c}, row {i}");
+            }
+        }
+        assert!(y[n..2 * n].iter().all(|&v| v == 0.0), "a column not listed is left alone");
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub struct Pattern {
     /// The same arrays read as columns: for a symmetric pattern, the transpose is itself, so a
     /// symmetric matrix's CSR values are also its CSC values (what faer's Cholesky reads).
     cols: SymbolicSparseColMat<usize>,
+    blocks: Vec<usize>,
 }
 
 impl Pattern {
@@ -54,7 +55,18 @@ impl Pattern {
         }
         let rows = SymbolicSparseRowMat::new_checked(nodes, nodes, row_ptr.clone(), None, col_idx.clone());
         let cols = SymbolicSparseColMat::new_checked(nodes, nodes, row_ptr, None, col_idx);
-        Pattern { rows, cols }
+        let blocks = crate::parallel::row_blocks(rows.row_ptr());
+        Pattern { rows, cols, blocks }
+    }
+
+    /// Entry offsets of the rows (rows + 1 of them).
+    pub fn row_ptr(&self) -> &[usize] {
+        self.rows.row_ptr()
+    }
+
+    /// The rows' blocks (`parallel::row_blocks`).
+    pub fn blocks(&self) -> &[usize] {
+        &self.blocks
     }
 
     pub fn n(&self) -> usize {
@@ -98,18 +110,20 @@ impl Pattern {
         &self.cols
     }
 
-    /// y = A x.
+    /// y = A x, a thread per row block.
     pub fn multiply(&self, values: &[f64], x: &[f64], y: &mut [f64]) {
         let (p, c) = (self.rows.row_ptr(), self.rows.col_idx());
-        for i in 0..self.n() {
-            // As slices, so that only the gather from x is bounds-checked.
-            let (a, j) = (&values[p[i]..p[i + 1]], &c[p[i]..p[i + 1]]);
-            let mut s = 0.0;
-            for (&a, &j) in a.iter().zip(j) {
-                s += a * x[j];
+        crate::parallel::for_blocks(y, 1, &self.blocks, |_, rows, part| {
+            for (i, yi) in rows.zip(part) {
+                // As slices, so that only the gather from x is bounds-checked.
+                let (a, j) = (&values[p[i]..p[i + 1]], &c[p[i]..p[i + 1]]);
+                let mut s = 0.0;
+                for (&a, &j) in a.iter().zip(j) {
+                    s += a * x[j];
+                }
+                *yi = s;
             }
-            y[i] = s;
-        }
+        });
     }
 }
 
