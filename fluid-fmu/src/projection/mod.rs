@@ -114,6 +114,7 @@ pub struct Projection {
     velocity_rhs: Vec<f64>,
     tilde: Vec<f64>,
     velocity_solver: JacobiBicgstab,
+    assembly_blocks: velocity::AssemblyBlocks,
     /// Per Dirichlet node d and neighbour rank k, at reaction_start[d] + STRIDE·k: the
     /// velocity term, the three pressure terms and the mass of its momentum rows.
     reaction_values: Vec<f64>,
@@ -141,7 +142,7 @@ pub struct Projection {
     pressure_given: Vec<f64>,
     /// Σ_K τ_K V_K/4 per node: the weights of the projected pressure gradient.
     projection_weight: Vec<f64>,
-    pressure_scratch: std::cell::RefCell<Vec<f64>>,
+    pressure_scratch: std::cell::RefCell<pressure::OperatorScratch>,
     pressure_work: linalg::krylov::PcgWork,
     pressure_tolerance: Tolerance,
     /// The absolute residual at which the last fresh step's pressure solve stopped.
@@ -281,6 +282,7 @@ impl Projection {
             velocity_rhs: vec![0.0; 3 * n],
             tilde: vec![0.0; 3 * n],
             velocity_solver,
+            assembly_blocks: velocity::AssemblyBlocks::new(pattern.blocks(), &tets, &dirichlet_index),
             reaction_values: vec![0.0; *reaction_start.last().unwrap()],
             reaction_start,
             reaction_rhs: vec![[0.0; 3]; nd],
@@ -297,7 +299,7 @@ impl Projection {
             pressure_reduced_rhs: vec![0.0; n],
             pressure_given: vec![0.0; n],
             projection_weight: vec![0.0; n],
-            pressure_scratch: std::cell::RefCell::new(vec![0.0; n]),
+            pressure_scratch: std::cell::RefCell::new(pressure::OperatorScratch::new(&pattern)),
             pressure_work: linalg::krylov::PcgWork::new(n),
             pressure_tolerance: tolerance,
             pressure_threshold: 0.0,

@@ -12,8 +12,10 @@
 //! on tube-3d: docs/fsi-3d.md).
 
 use std::cell::RefCell;
+use std::ops::Range;
 
 use linalg::krylov::{pcg, Operator};
+use linalg::parallel;
 use linalg::pattern::Pattern;
 use linalg::solve::{SolveInfo, Tolerance};
 
@@ -24,25 +26,78 @@ use crate::three_d::Point;
 /// The pressure operator over all nodes or, with `fixed`, with the nodes where p is given
 /// as identity rows, left out of the other rows.
 struct PressureOperator<'a> {
+    matrix: PressureMatrix<'a>,
+    fixed: Option<&'a [u32]>,
+    /// Robin–Neumann's diagonal, (node, |N| C) on the wall nodes (empty: none).
+    robin: &'a [(usize, f64)],
+    scratch: &'a RefCell<OperatorScratch>,
+}
+
+/// The operator's parts on the nodal pattern.
+#[derive(Clone, Copy)]
+struct PressureMatrix<'a> {
     pattern: &'a Pattern,
     laplacian: &'a [f64],
     /// G on the nodal pattern: (G p)_i = Σ_K∋i (τ_K V_K/4) ∇p_K, so that ξ = W⁻¹ G p.
     gradient: &'a [Point],
     weight: &'a [f64],
-    fixed: Option<&'a [u32]>,
-    /// Robin–Neumann's diagonal, (node, |N| C) on the wall nodes (empty: none).
-    robin: &'a [(usize, f64)],
-    /// The input with the fixed nodes' entries zeroed.
-    scratch: &'a RefCell<Vec<f64>>,
+}
+
+/// The operator's work space: the input with the fixed nodes zeroed, and for each row block
+/// after the first the sums its rows scatter (block 0 scatters into the output itself), with
+/// the rows they reach.
+pub(super) struct OperatorScratch {
+    masked: Vec<f64>,
+    scattered: Vec<Vec<f64>>,
+    reach: Vec<Range<usize>>,
+}
+
+impl OperatorScratch {
+    pub(super) fn new(pattern: &Pattern) -> OperatorScratch {
+        let n = pattern.n();
+        let reach: Vec<Range<usize>> = pattern
+            .blocks()
+            .windows(2)
+            .map(|w| {
+                let columns = (w[0]..w[1]).flat_map(|i| pattern.row(i).first().into_iter().chain(pattern.row(i).last()));
+                let (low, high) = columns.fold((n, 0), |(l, h), &j| (l.min(j), h.max(j + 1)));
+                low.min(high)..high
+            })
+            .collect();
+        OperatorScratch { masked: vec![0.0; n], scattered: vec![vec![0.0; n]; reach.len() - 1], reach }
+    }
+}
+
+/// Rows `rows` of the operator's matrix part, added into y: each row i gives (γ + τ)(L x)_i
+/// and ξ_i = (W⁻¹ G x)_i, and then, from the same entries still in cache, scatters
+/// −(Gᵀ ξ)_j = −Σ_i G_ij·ξ_i into the rows j it touches. (A second sweep for Gᵀ read as many
+/// bytes again; element loops with scattered sums, twice as many.)
+fn sweep(op: PressureMatrix<'_>, rows: Range<usize>, x: &[f64], y: &mut [f64]) {
+    for i in rows {
+        let start = op.pattern.row_start(i);
+        let row = op.pattern.row(i);
+        let (laplacian, gradient) = (&op.laplacian[start..start + row.len()], &op.gradient[start..start + row.len()]);
+        let (mut lx, mut gx) = (0.0, [0.0; 3]);
+        for ((&j, l), g) in row.iter().zip(laplacian).zip(gradient) {
+            lx += l * x[j];
+            gx = [gx[0] + g[0] * x[j], gx[1] + g[1] * x[j], gx[2] + g[2] * x[j]];
+        }
+        y[i] += lx;
+        let w = op.weight[i];
+        let xi = [gx[0] / w, gx[1] / w, gx[2] / w];
+        for (&j, g) in row.iter().zip(gradient) {
+            y[j] -= dot(*g, xi);
+        }
+    }
 }
 
 impl Operator for PressureOperator<'_> {
-    /// One sweep over the rows of the nodal pattern, reading each entry once, in order: row
-    /// i gives (γ + τ)(L x)_i and ξ_i = (W⁻¹ G x)_i, and then, from the same entries still in
-    /// cache, scatters −(Gᵀ ξ)_j = −Σ_i G_ij·ξ_i into the rows j it touches. (A second sweep
-    /// for Gᵀ read as many bytes again; element loops with scattered sums, twice as many.)
+    /// One sweep over the rows of the nodal pattern (`sweep`), a thread per row block. Block
+    /// b > 0 scatters into its own sums, added to the output after: the sums do not depend
+    /// on the threads.
     fn apply(&self, input: &[f64], y: &mut [f64]) {
-        let mut masked = self.scratch.borrow_mut();
+        let mut scratch = self.scratch.borrow_mut();
+        let OperatorScratch { masked, scattered, reach } = &mut *scratch;
         let x = match self.fixed {
             Some(fixed) => {
                 for (i, m) in masked.iter_mut().enumerate() {
@@ -53,20 +108,18 @@ impl Operator for PressureOperator<'_> {
             None => input,
         };
         y.fill(0.0);
-        for i in 0..self.pattern.n() {
-            let start = self.pattern.row_start(i);
-            let row = self.pattern.row(i);
-            let (laplacian, gradient) = (&self.laplacian[start..start + row.len()], &self.gradient[start..start + row.len()]);
-            let (mut lx, mut gx) = (0.0, [0.0; 3]);
-            for ((&j, l), g) in row.iter().zip(laplacian).zip(gradient) {
-                lx += l * x[j];
-                gx = [gx[0] + g[0] * x[j], gx[1] + g[1] * x[j], gx[2] + g[2] * x[j]];
+        let (matrix, bounds) = (self.matrix, self.matrix.pattern.blocks());
+        let mut targets: Vec<&mut [f64]> = vec![&mut *y];
+        targets.extend(scattered.iter_mut().map(|s| &mut s[..]));
+        parallel::run(targets, |b, target| {
+            if b > 0 {
+                target[reach[b].clone()].fill(0.0);
             }
-            y[i] += lx;
-            let w = self.weight[i];
-            let xi = [gx[0] / w, gx[1] / w, gx[2] / w];
-            for (&j, g) in row.iter().zip(gradient) {
-                y[j] -= dot(*g, xi);
+            sweep(matrix, bounds[b]..bounds[b + 1], x, target);
+        });
+        for (s, rows) in scattered.iter().zip(&reach[1..]) {
+            for j in rows.clone() {
+                y[j] += s[j];
             }
         }
         for &(i, r) in self.robin {
@@ -85,10 +138,7 @@ impl Operator for PressureOperator<'_> {
 impl Projection {
     fn pressure_operator(&self, fixed: bool) -> PressureOperator<'_> {
         PressureOperator {
-            pattern: &self.pattern,
-            laplacian: &self.pressure_full,
-            gradient: &self.gradient_matrix,
-            weight: &self.projection_weight,
+            matrix: PressureMatrix { pattern: &self.pattern, laplacian: &self.pressure_full, gradient: &self.gradient_matrix, weight: &self.projection_weight },
             fixed: fixed.then_some(&self.pressure_boundary[..]),
             robin: &self.robin_diagonal,
             scratch: &self.pressure_scratch,
@@ -216,10 +266,7 @@ impl Projection {
             }
         }
         let op = PressureOperator {
-            pattern: &self.pattern,
-            laplacian: &self.pressure_full,
-            gradient: &self.gradient_matrix,
-            weight: &self.projection_weight,
+            matrix: PressureMatrix { pattern: &self.pattern, laplacian: &self.pressure_full, gradient: &self.gradient_matrix, weight: &self.projection_weight },
             fixed: Some(&self.pressure_boundary),
             robin: &self.robin_diagonal,
             scratch: &self.pressure_scratch,

@@ -398,3 +398,29 @@ fn a_robin_wall_at_its_fixed_point_is_the_dirichlet_wall_and_off_it_moves_by_its
     eprintln!("Robin off its fixed point: largest normal correction {largest:.3e} cm/s; outflow {out:.6e} against {:.6e}", 2.0 - swept);
     assert!((out - (2.0 - swept)).abs() < 1e-3 * 2.0, "{out} against {}", 2.0 - swept);
 }
+
+#[test]
+fn the_velocity_step_assembled_by_row_blocks_is_the_one_block_assembly_to_the_bit() {
+    // 17k nodes: a pattern of more than linalg::parallel::PARALLEL_ENTRIES, so it is split.
+    let m = TubeMesh::sweep(&Centreline::straight(2.0), &TubeSpec::uniform(0.5, 64, 16, 16)).unwrap();
+    let inlet = InletProfile::new(&m.vessel(), Profile::Parabolic);
+    let mut ns = flow_driven(&m, &inlet, SpdBackend::AmgCg, params());
+    assert!(ns.pattern.blocks().len() > 2, "a split pattern, got blocks {:?}", ns.pattern.blocks());
+    let n = ns.nodes.len();
+    for i in 0..n {
+        let x = i as f64;
+        ns.convection[i] = [(0.37 * x).sin(), (0.11 * x).cos(), 1.0 + (0.05 * x).sin()];
+        ns.history[i] = [(0.7 * x).cos(), (0.3 * x).sin(), (0.13 * x).cos()];
+        ns.state.p[i] = (0.01 * x).sin() * 100.0;
+    }
+    let explicit = vec![[0.1, -0.2, 0.3]; ns.dirichlet.len()];
+    ns.assemble_velocity(1e-3, 1.5, &explicit);
+    let split = (ns.velocity_values.clone(), ns.velocity_rhs.clone(), ns.reaction_values.clone(), ns.reaction_rhs.clone());
+    ns.assembly_blocks = velocity::AssemblyBlocks::new(&[0, n], &ns.tets, &ns.dirichlet_index);
+    ns.assemble_velocity(1e-3, 1.5, &explicit);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert!(bits(&split.0) == bits(&ns.velocity_values), "matrix");
+    assert!(bits(&split.1) == bits(&ns.velocity_rhs), "right-hand sides");
+    assert!(bits(&split.2) == bits(&ns.reaction_values), "reaction rows");
+    assert!(split.3 == ns.reaction_rhs, "reaction loads");
+}
