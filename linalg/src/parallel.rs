@@ -12,7 +12,7 @@
 //! entries are split; smaller ones stay one block.
 
 use std::ops::Range;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock, PoisonError};
 
 /// Blocks of a split matrix.
 pub const BLOCKS: usize = 2;
@@ -65,8 +65,8 @@ pub fn split_rows<'a, T>(data: &'a mut [T], stride: usize, bounds: &[usize]) -> 
 }
 
 /// Runs `f(block, part)` for each part, part 0 on the caller's thread and the others on
-/// threads of their own (or all in turn when [`threads`] is 1). A panic in a part reaches
-/// the caller.
+/// threads of their own (or all in turn when [`threads`] is 1, or on the caller's thread
+/// when a thread cannot be started). A panic in a part reaches the caller.
 pub fn run<P: Send>(parts: Vec<P>, f: impl Fn(usize, P) + Sync) {
     if parts.len() == 1 || threads() == 1 {
         for (b, part) in parts.into_iter().enumerate() {
@@ -74,15 +74,23 @@ pub fn run<P: Send>(parts: Vec<P>, f: impl Fn(usize, P) + Sync) {
         }
         return;
     }
+    // Each part waits in its slot, so that a thread that cannot start leaves it there.
+    let slots: Vec<Mutex<Option<P>>> = parts.into_iter().map(|p| Mutex::new(Some(p))).collect();
+    let take = |b: usize| slots[b].lock().unwrap_or_else(PoisonError::into_inner).take();
+    let (f, take) = (&f, &take);
     std::thread::scope(|scope| {
-        let f = &f;
-        let mut parts = parts.into_iter().enumerate();
-        let (_, first) = parts.next().expect("at least one part");
-        let handles: Vec<_> = parts.map(|(b, part)| scope.spawn(move || f(b, part))).collect();
-        f(0, first);
+        let handles: Vec<_> = (1..slots.len()).filter_map(|b| std::thread::Builder::new().spawn_scoped(scope, move || take(b).map(|p| f(b, p))).ok()).collect();
+        if let Some(p) = take(0) {
+            f(0, p);
+        }
         for h in handles {
             if let Err(panic) = h.join() {
                 std::panic::resume_unwind(panic);
+            }
+        }
+        for b in 1..slots.len() {
+            if let Some(p) = take(b) {
+                f(b, p);
             }
         }
     });
