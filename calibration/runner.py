@@ -4,6 +4,7 @@ of the run, the columns asked for, and what went wrong if it failed. A failed ru
 kept for diagnosis; a good one is removed unless asked to keep it."""
 
 import json
+import os
 import shutil
 import subprocess
 import time
@@ -63,7 +64,10 @@ def run_member(model, out, values, columns, keep=False):
         shutil.rmtree(out)
     start = time.time()
     try:
-        done = subprocess.run(model.command(out, values), capture_output=True, text=True, timeout=model.timeout)
+        # Members run side by side, one per worker (a core each): a member's fluid keeps to one
+        # thread unless FSI_THREADS says otherwise (its results do not depend on it).
+        env = {**os.environ, "FSI_THREADS": os.environ.get("FSI_THREADS", "1")}
+        done = subprocess.run(model.command(out, values), capture_output=True, text=True, timeout=model.timeout, env=env)
         code, stderr = done.returncode, done.stderr
     except subprocess.TimeoutExpired:
         code, stderr = None, f"killed after the engine's timeout of {model.timeout} s"

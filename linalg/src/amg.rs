@@ -29,9 +29,11 @@
 //!
 //! Threads: a level of at least `parallel::PARALLEL_ENTRIES` entries is split into row blocks
 //! (`parallel::row_blocks`), a thread each. Its products are split by rows; its Gauss–Seidel
-//! is hybrid: each block sweeps its own rows with its newest values and reads the other
-//! blocks' values from before the sweep (block Jacobi between blocks, Gauss–Seidel within).
-//! The split depends on the matrix only, so one thread gives the same bits as two.
+//! is l1 hybrid: each block sweeps its own rows with its newest values and reads the other
+//! blocks' values from before the sweep (block Jacobi between blocks, Gauss–Seidel within),
+//! a boundary row's diagonal enlarged by its couplings to other blocks, which keeps the
+//! cycle positive definite (`CycleMatrix::smoother_inverse_diagonal`). The split depends on
+//! the matrix only, so one thread gives the same bits as two.
 //!
 //! Limits: scalar problems only (one near-null vector, the constant; elasticity would need the
 //! rigid-body modes). The cycle is memory-bound (about 7 ns per fine nonzero in cache, 11 ns
@@ -255,6 +257,27 @@ impl CycleMatrix {
         sum
     }
 
+    /// The smoother's inverse diagonal: 1/a_ii, and on a split matrix 1/(a_ii + Σ|a_ij|) with
+    /// the sum over the columns j of other blocks (l1 hybrid Gauss–Seidel: Baker, Falgout,
+    /// Kolev and Yang, SIAM J. Sci. Comput. 33 (2011) 2864–2887). With it M + Mᵀ − A
+    /// = D + 2 l1 − A_off is diagonally dominant, so the V-cycle stays positive definite
+    /// however strongly the blocks are coupled; only rows on a block boundary change.
+    fn smoother_inverse_diagonal(&self, diag: &[f64]) -> Vec<f64> {
+        let mut inverse: Vec<f64> = diag.iter().map(|d| 1.0 / d).collect();
+        if self.blocks.len() > 2 {
+            for w in self.blocks.windows(2) {
+                for i in w[0]..w[1] {
+                    let (start, end) = (self.row_ptr[i] as usize, self.row_ptr[i + 1] as usize);
+                    let off: f64 = self.col_idx[start..end].iter().zip(&self.val[start..end]).filter(|(&j, _)| !(w[0]..w[1]).contains(&(j as usize))).map(|(_, &v)| (v as f64).abs()).sum();
+                    if off > 0.0 {
+                        inverse[i] = 1.0 / (diag[i] + off);
+                    }
+                }
+            }
+        }
+        inverse
+    }
+
     /// y = self · x, or y += self · x when `accumulate`; a thread per row block.
     fn spmv(&self, x: &[f64], y: &mut [f64], accumulate: bool) {
         parallel::for_blocks(y, 1, &self.blocks, |_, rows, part| {
@@ -278,8 +301,9 @@ impl CycleMatrix {
 /// One Gauss–Seidel sweep, x_i += (b_i − (A x)_i) / a_ii, in increasing or decreasing order:
 /// hybrid across the matrix's row blocks, a thread each. Within a block it reads the block's
 /// newest values; across blocks, the values from before the sweep (kept in `before`), as
-/// block Jacobi would. The backward sweep is still the forward one's adjoint (both take the
-/// same blocks), so the V-cycle stays symmetric. One block is plain Gauss–Seidel.
+/// block Jacobi would, with `inv_diag` from `smoother_inverse_diagonal`. The backward sweep
+/// is still the forward one's adjoint (both take the same blocks), so the V-cycle stays
+/// symmetric. One block is plain Gauss–Seidel.
 fn gauss_seidel(a: &CycleMatrix, inv_diag: &[f64], b: &[f64], x: &mut [f64], forward: bool, before: &mut [f64]) {
     if a.blocks.len() == 2 {
         let mut relax = |i: usize| x[i] += (b[i] - a.row_dot(i, x)) * inv_diag[i];
@@ -438,10 +462,11 @@ enum CoarseSolver {
 }
 
 impl CoarseSolver {
-    fn new(a: &Csr, diag: &[f64], dense_limit: usize) -> Result<CoarseSolver, String> {
+    /// `cycle`: the coarsest level as the smoother reads it.
+    fn new(a: &Csr, cycle: &CycleMatrix, diag: &[f64], dense_limit: usize) -> Result<CoarseSolver, String> {
         let n = a.nrows();
         if n > dense_limit {
-            return Ok(CoarseSolver::Smoother(diag.iter().map(|d| 1.0 / d).collect()));
+            return Ok(CoarseSolver::Smoother(cycle.smoother_inverse_diagonal(diag)));
         }
         let mut dense = Mat::<f64>::zeros(n, n);
         for i in 0..n {
@@ -495,15 +520,16 @@ impl Amg {
             let restriction = prolongation.transpose();
             let coarse = restriction.multiply(&a.multiply(&prolongation));
             let coarse_diag = coarse.positive_diagonal(levels.len() + 1)?;
-            let inv_diag = diag.iter().map(|d| 1.0 / d).collect();
-            let fine = std::mem::replace(&mut a, coarse);
-            levels.push(Level { a: CycleMatrix::new(&fine)?, inv_diag, prolongation: CycleMatrix::new(&prolongation)?, restriction: CycleMatrix::new(&restriction)? });
+            let fine = CycleMatrix::new(&std::mem::replace(&mut a, coarse))?;
+            let inv_diag = fine.smoother_inverse_diagonal(&diag);
+            levels.push(Level { a: fine, inv_diag, prolongation: CycleMatrix::new(&prolongation)?, restriction: CycleMatrix::new(&restriction)? });
             diag = coarse_diag;
         }
-        let coarse_solver = CoarseSolver::new(&a, &diag, params.coarse_size.max(DENSE_LIMIT))?;
+        let coarsest = CycleMatrix::new(&a)?;
+        let coarse_solver = CoarseSolver::new(&a, &coarsest, &diag, params.coarse_size.max(DENSE_LIMIT))?;
         let sizes = levels.iter().map(|l| l.a.nrows()).chain([a.nrows()]);
         let work = sizes.map(|m| Work { x: vec![0.0; m], b: vec![0.0; m], residual: vec![0.0; m], before: vec![0.0; m] }).collect();
-        Ok(Amg { levels, coarsest: CycleMatrix::new(&a)?, coarse_solver, sweeps: params.smoothing_sweeps, work: Mutex::new(work) })
+        Ok(Amg { levels, coarsest, coarse_solver, sweeps: params.smoothing_sweeps, work: Mutex::new(work) })
     }
 
     /// One V-cycle, z ≈ A⁻¹ r, from z = 0: a symmetric positive definite operator. Panics if

@@ -80,6 +80,9 @@ fn multiply_columns(pattern: &Pattern, values: &[f64], x: &[f64], y: &mut [f64],
 #[inline(always)]
 fn multiply_pass<const K: usize>(pattern: &Pattern, values: &[f64], x: [&[f64]; K], y: &mut [f64], columns: [usize; K]) {
     let n = pattern.n();
+    if n == 0 {
+        return;
+    }
     let bounds = pattern.blocks();
     // The K output columns (distinct), each cut at the blocks, regrouped by block.
     let mut all: Vec<Option<&mut [f64]>> = y.chunks_mut(n).map(Some).collect();

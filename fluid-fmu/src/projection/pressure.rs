@@ -285,3 +285,37 @@ impl Projection {
         Ok(info)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::three_d::test_support::params;
+    use crate::three_d::Boundaries;
+    use linalg::solve::SpdBackend;
+    use mesh::tube::{Centreline, TubeMesh, TubeSpec};
+
+    #[test]
+    fn the_operator_split_into_row_blocks_is_one_sweep_over_all_rows() {
+        // 17k nodes: a pattern of more than linalg::parallel::PARALLEL_ENTRIES, so it is split.
+        let m = TubeMesh::sweep(&Centreline::straight(2.0), &TubeSpec::uniform(0.5, 64, 16, 16)).unwrap();
+        let boundaries = Boundaries { dirichlet: m.wall_nodes.clone(), traction: vec![m.inlet.clone(), m.outlet.clone()], ..Default::default() };
+        let mut ns = Projection::new(params(), SpdBackend::AmgCg, m.nodes.clone(), m.tets.clone(), boundaries).unwrap();
+        assert!(ns.pattern.blocks().len() > 2, "a split pattern, got blocks {:?}", ns.pattern.blocks());
+        ns.setup_pressure(1e-3, 1.5).unwrap();
+        let n = ns.nodes.len();
+        let x: Vec<f64> = (0..n).map(|i| (0.37 * i as f64).sin() + 0.01 * i as f64).collect();
+        let mut split = vec![0.0; n];
+        // Once on another vector first: the blocks' sums must not keep anything from it.
+        ns.pressure_operator(false).apply(&vec![1e3; n], &mut split);
+        ns.pressure_operator(false).apply(&x, &mut split);
+        let op = ns.pressure_operator(false);
+        let mut whole = vec![0.0; n];
+        sweep(op.matrix, 0..n, &x, &mut whole);
+        // Block 1's scattered sums are added after block 0's: the same terms in another
+        // order, so equal to round-off.
+        let scale = whole.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let worst = split.iter().zip(&whole).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(worst <= 1e-13 * scale, "largest difference {worst:e} against {scale:e}");
+        assert!(split.iter().zip(&whole).filter(|(a, b)| a != b).count() < n / 10, "only rows near the block boundary differ in their bits");
+    }
+}
