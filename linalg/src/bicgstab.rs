@@ -75,34 +75,40 @@ fn multiply_columns(pattern: &Pattern, values: &[f64], x: &[f64], y: &mut [f64],
     }
 }
 
-/// One pass for K columns, a thread per row block: the row's entries and column indices as
-/// slices, so that the inner loop has no bounds checks on the matrix.
+/// One pass for K columns, a thread per row block.
 #[inline(always)]
 fn multiply_pass<const K: usize>(pattern: &Pattern, values: &[f64], x: [&[f64]; K], y: &mut [f64], columns: [usize; K]) {
     let n = pattern.n();
-    if n == 0 {
-        return;
-    }
     let bounds = pattern.blocks();
+    if bounds.len() == 2 {
+        // One block: straight into y, with nothing to collect.
+        return multiply_rows(pattern, values, &x, 0..n, |i, acc| (0..K).for_each(|c| y[columns[c] * n + i] = acc[c]));
+    }
     // The K output columns (distinct), each cut at the blocks, regrouped by block.
     let mut all: Vec<Option<&mut [f64]>> = y.chunks_mut(n).map(Some).collect();
     let mut cut: Vec<_> = columns.iter().map(|&c| parallel::split_rows(all[c].take().expect("distinct columns"), 1, bounds).into_iter()).collect();
     let parts: Vec<[&mut [f64]; K]> = (0..bounds.len() - 1).map(|_| std::array::from_fn(|c| cut[c].next().expect("a part per block"))).collect();
-    parallel::run(parts, |b, out| {
+    parallel::run(parts, |b, mut out| {
         let start = bounds[b];
-        for i in start..bounds[b + 1] {
-            let (first, row) = (pattern.row_start(i), pattern.row(i));
-            let mut acc = [0.0; K];
-            for (&a, &j) in values[first..first + row.len()].iter().zip(row) {
-                for c in 0..K {
-                    acc[c] += a * x[c][j];
-                }
-            }
+        multiply_rows(pattern, values, &x, start..bounds[b + 1], |i, acc| (0..K).for_each(|c| out[c][i - start] = acc[c]));
+    });
+}
+
+/// Rows `rows` of A times the K columns x, each row's K sums handed to `store`: the row's
+/// entries and column indices as slices, so that the inner loop has no bounds checks on the
+/// matrix.
+#[inline(always)]
+fn multiply_rows<const K: usize>(pattern: &Pattern, values: &[f64], x: &[&[f64]; K], rows: std::ops::Range<usize>, mut store: impl FnMut(usize, [f64; K])) {
+    for i in rows {
+        let (first, row) = (pattern.row_start(i), pattern.row(i));
+        let mut acc = [0.0; K];
+        for (&a, &j) in values[first..first + row.len()].iter().zip(row) {
             for c in 0..K {
-                out[c][i - start] = acc[c];
+                acc[c] += a * x[c][j];
             }
         }
-    });
+        store(i, acc);
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

@@ -6,8 +6,8 @@
 //! Gauss–Seidel sweep, a scatter summed by block) gives the same bits on one thread as on
 //! two, on any machine, so pinned iteration counts hold everywhere.
 //!
-//! The cost is memory bandwidth, not arithmetic: on this project's 2-core machine one thread
-//! streams about 7 GB/s and two about 11 GB/s, so two blocks are the useful split. A block
+//! The kernels are memory-bound, and the project's machine has two cores, so two blocks are
+//! the split (`docs/fluid-3d.md`, "Both cores: row blocks", for what they gain). A block
 //! starts a thread per call (tens of µs), so only matrices of at least [`PARALLEL_ENTRIES`]
 //! entries are split; smaller ones stay one block.
 
@@ -99,6 +99,11 @@ pub fn run<P: Send>(parts: Vec<P>, f: impl Fn(usize, P) + Sync) {
 /// Runs `f(block, rows, part)` for each block, `part` being `data[stride·rows]` (`stride`
 /// values per row), as [`run`] does.
 pub fn for_blocks<T: Send>(data: &mut [T], stride: usize, bounds: &[usize], f: impl Fn(usize, Range<usize>, &mut [T]) + Sync) {
+    if bounds.len() == 2 {
+        // One block: no parts to collect (this runs in the solvers' inner loops).
+        assert_eq!(data.len(), stride * bounds[1], "data of the blocks' rows");
+        return f(0, 0..bounds[1], data);
+    }
     let parts = split_rows(data, stride, bounds);
     run(parts, |b, part| f(b, bounds[b]..bounds[b + 1], part));
 }

@@ -91,10 +91,28 @@ fn sweep(op: PressureMatrix<'_>, rows: Range<usize>, x: &[f64], y: &mut [f64]) {
     }
 }
 
+/// `sweep` a thread per row block: block b > 0 scatters into its own sums over the rows it
+/// reaches, added to y after, so the sums do not depend on the threads.
+fn sweep_by_blocks(matrix: PressureMatrix<'_>, x: &[f64], y: &mut [f64], scattered: &mut [Vec<f64>], reach: &[Range<usize>]) {
+    let bounds = matrix.pattern.blocks();
+    let mut targets: Vec<&mut [f64]> = vec![&mut *y];
+    targets.extend(scattered.iter_mut().map(|s| &mut s[..]));
+    parallel::run(targets, |b, target| {
+        if b > 0 {
+            target[reach[b].clone()].fill(0.0);
+        }
+        sweep(matrix, bounds[b]..bounds[b + 1], x, target);
+    });
+    for (s, rows) in scattered.iter().zip(&reach[1..]) {
+        for j in rows.clone() {
+            y[j] += s[j];
+        }
+    }
+}
+
 impl Operator for PressureOperator<'_> {
-    /// One sweep over the rows of the nodal pattern (`sweep`), a thread per row block. Block
-    /// b > 0 scatters into its own sums, added to the output after: the sums do not depend
-    /// on the threads.
+    /// One sweep over the rows of the nodal pattern (`sweep`), a thread per row block
+    /// (`sweep_by_blocks`) when the pattern is split.
     fn apply(&self, input: &[f64], y: &mut [f64]) {
         let mut scratch = self.scratch.borrow_mut();
         let OperatorScratch { masked, scattered, reach } = &mut *scratch;
@@ -108,19 +126,11 @@ impl Operator for PressureOperator<'_> {
             None => input,
         };
         y.fill(0.0);
-        let (matrix, bounds) = (self.matrix, self.matrix.pattern.blocks());
-        let mut targets: Vec<&mut [f64]> = vec![&mut *y];
-        targets.extend(scattered.iter_mut().map(|s| &mut s[..]));
-        parallel::run(targets, |b, target| {
-            if b > 0 {
-                target[reach[b].clone()].fill(0.0);
-            }
-            sweep(matrix, bounds[b]..bounds[b + 1], x, target);
-        });
-        for (s, rows) in scattered.iter().zip(&reach[1..]) {
-            for j in rows.clone() {
-                y[j] += s[j];
-            }
+        if scattered.is_empty() {
+            // One block: nothing to collect or add (this runs once per CG iteration).
+            sweep(self.matrix, 0..y.len(), x, y);
+        } else {
+            sweep_by_blocks(self.matrix, x, y, scattered, reach);
         }
         for &(i, r) in self.robin {
             y[i] += r * x[i];
